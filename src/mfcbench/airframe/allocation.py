@@ -1,0 +1,205 @@
+"""The mixer Theta of eq. (18) and the allocation u -> rotor speeds with saturation.
+
+Eqs. (14)-(15): u = Theta Sigma with Sigma_i = Omega_i^2 and, for rotor i with effectiveness e_i
+(1 healthy, 0 failed), the columns
+
+    Theta[:, i] = e_i * (b_i, b_i l_i sin a_i, -b_i l_i cos a_i, d_i S_pi)
+
+(u_z [N], u_phi [N m], u_theta [N m], u_psi [N m]). Allocation uses the minimum-norm
+pseudo-inverse Theta^+. Where the layout is redundant (hexa, octo, and after a rotor failure),
+the null space of Theta is used first to bring every Omega_i^2 within its limits without
+changing u (one pass along each null direction: exact for a one-dimensional null space). When
+that is not enough, this priority applies (documented in README):
+
+1. thrust u_z, clipped to what the rotors can give with the thrust-only speed pattern;
+2. roll and pitch (u_phi, u_theta), scaled together by the largest factor in [0, 1] that keeps
+   every Omega_i^2 within [Omega_min^2, Omega_max^2] (direction of the moment kept);
+3. yaw u_psi last, scaled the same way: yaw is given up first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._jit import kernel
+from .geometry import Airframe
+
+__all__ = ["AllocationError", "Mixer", "allocate_into", "mixer_matrix"]
+
+#: Largest condition number of the row-normalised mixer accepted (PX4's near-singular pitfall).
+MAX_CONDITION = 1.0e4
+
+
+class AllocationError(ValueError):
+    """The layout cannot produce the four independent inputs (u_z, u_phi, u_theta, u_psi)."""
+
+
+def mixer_matrix(
+    airframe: Airframe, effectiveness: NDArray[np.float64] | None = None
+) -> NDArray[np.float64]:
+    """Theta of eq. (18), 4 x n, with the third row's minus sign of eq. (15)."""
+    n = airframe.n_rotors
+    eff = np.ones(n) if effectiveness is None else np.asarray(effectiveness, dtype=float)
+    theta = np.empty((4, n))
+    for i, r in enumerate(airframe.rotors):
+        b, d = airframe.rotor_b(i), airframe.rotor_d(i)
+        theta[0, i] = b
+        theta[1, i] = b * r.arm_m * np.sin(r.angle_rad)
+        theta[2, i] = -b * r.arm_m * np.cos(r.angle_rad)
+        theta[3, i] = d * r.spin
+    return theta * eff[None, :]
+
+
+def check_mixer(theta: NDArray[np.float64], what: str = "layout") -> float:
+    """Rank and conditioning of Theta with its rows normalised (units removed).
+
+    Returns the condition number; raises AllocationError with the lost input(s) named."""
+    norms = np.linalg.norm(theta, axis=1)
+    names = ("thrust u_z", "roll u_phi", "pitch u_theta", "yaw u_psi")
+    if np.any(norms == 0):
+        lost = ", ".join(n for n, x in zip(names, norms, strict=True) if x == 0)
+        raise AllocationError(f"{what} cannot produce {lost}: its mixer row is zero")
+    scaled = theta / norms[:, None]
+    sv = np.linalg.svd(scaled, compute_uv=False)
+    cond = float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf")
+    if np.linalg.matrix_rank(scaled, tol=1e-9) < 4 or cond > MAX_CONDITION:
+        # the direction of the smallest singular value says which inputs are coupled
+        _, _, vt = np.linalg.svd(scaled.T)
+        weak = np.abs(vt[-1])
+        coupled = ", ".join(n for n, w in zip(names, weak, strict=True) if w > 0.2)
+        raise AllocationError(
+            f"{what} cannot produce the four inputs independently: the mixer has rank "
+            f"{np.linalg.matrix_rank(scaled, tol=1e-9)} (condition {cond:.3g}); "
+            f"dependent inputs: {coupled}"
+        )
+    return cond
+
+
+@kernel
+def _max_step(base, direction, lo, hi):
+    """Largest k in [0, 1] with lo <= base + k direction <= hi (0 if base is infeasible)."""
+    k = 1.0
+    for i in range(base.shape[0]):
+        v = base[i] + direction[i]
+        if v > hi[i] and direction[i] > 0.0:
+            k = min(k, max(0.0, (hi[i] - base[i]) / direction[i]))
+        elif v < lo[i] and direction[i] < 0.0:
+            k = min(k, max(0.0, (lo[i] - base[i]) / direction[i]))
+    return k
+
+
+@kernel
+def allocate_into(u, pinv, null, lo, hi, work, omega):
+    """Rotor speeds omega [rad/s] for the inputs u (4,) as described in the module docstring.
+
+    pinv: Theta^+ (n, 4); null: basis of the null space of Theta (n, k), k >= 0; lo, hi: bounds
+    on Omega^2 (n,); work: scratch (2, n)."""
+    n = pinv.shape[0]
+    base = work[0]
+    dirn = work[1]
+    # 0. exact solution, repaired along the null space
+    for i in range(n):
+        base[i] = pinv[i, 0] * u[0] + pinv[i, 1] * u[1] + pinv[i, 2] * u[2] + pinv[i, 3] * u[3]
+    for j in range(null.shape[1]):
+        zlo = -1e300
+        zhi = 1e300
+        for i in range(n):
+            c = null[i, j]
+            if c > 1e-12:
+                zlo = max(zlo, (lo[i] - base[i]) / c)
+                zhi = min(zhi, (hi[i] - base[i]) / c)
+            elif c < -1e-12:
+                zlo = max(zlo, (hi[i] - base[i]) / c)
+                zhi = min(zhi, (lo[i] - base[i]) / c)
+        if zlo <= zhi:
+            z = min(max(0.0, zlo), zhi)
+            for i in range(n):
+                base[i] += z * null[i, j]
+    feasible = True
+    for i in range(n):
+        if base[i] < lo[i] - 1e-9 * hi[i] or base[i] > hi[i] * (1 + 1e-12):
+            feasible = False
+    if feasible:
+        for i in range(n):
+            omega[i] = np.sqrt(min(max(base[i], lo[i]), hi[i]))
+        return
+    # 1. thrust: clip u_z into the range the thrust-only pattern allows
+    uz_lo = 0.0
+    uz_hi = 1e300
+    for i in range(n):
+        c = pinv[i, 0]
+        if c > 0.0:
+            uz_lo = max(uz_lo, lo[i] / c)
+            uz_hi = min(uz_hi, hi[i] / c)
+    uz = min(max(u[0], uz_lo), uz_hi)
+    for i in range(n):
+        base[i] = pinv[i, 0] * uz
+    # 2. roll and pitch together
+    for i in range(n):
+        dirn[i] = pinv[i, 1] * u[1] + pinv[i, 2] * u[2]
+    k = _max_step(base, dirn, lo, hi)
+    for i in range(n):
+        base[i] += k * dirn[i]
+    # 3. yaw last
+    for i in range(n):
+        dirn[i] = pinv[i, 3] * u[3]
+    k = _max_step(base, dirn, lo, hi)
+    for i in range(n):
+        s = base[i] + k * dirn[i]
+        s = min(max(s, lo[i]), hi[i])
+        omega[i] = np.sqrt(s)
+
+
+class Mixer:
+    """Theta, its pseudo-inverse and the saturating allocation for one airframe.
+
+    ``effectiveness`` (n,) in [0, 1] models a weakened (0 < e < 1) or failed (e = 0) rotor;
+    the allocation is then recomputed on the remaining rotors (re-allocation), and refused
+    with :class:`AllocationError` when they cannot produce the four inputs.
+    """
+
+    def __init__(self, airframe: Airframe, effectiveness: NDArray[np.float64] | None = None):
+        n = airframe.n_rotors
+        self.airframe = airframe
+        self.effectiveness = (
+            np.ones(n) if effectiveness is None else np.asarray(effectiveness, dtype=float)
+        )
+        if (
+            self.effectiveness.shape != (n,)
+            or np.any(self.effectiveness < 0)
+            or np.any(self.effectiveness > 1)
+        ):
+            raise ValueError(f"effectiveness must be {n} values in [0, 1]")
+        self.theta = mixer_matrix(airframe, self.effectiveness)
+        what = f"airframe {airframe.name!r}"
+        if np.any(self.effectiveness < 1):
+            what += " with rotor effectiveness " + ", ".join(f"{e:g}" for e in self.effectiveness)
+        self.condition = check_mixer(self.theta, what)
+        self.pinv = np.linalg.pinv(self.theta)
+        active = np.flatnonzero(self.effectiveness > 0)
+        _, sv, vt = np.linalg.svd(self.theta[:, active])
+        basis = vt[int(np.sum(sv > 1e-12 * sv[0])) :].T
+        self.null = np.zeros((n, basis.shape[1]))
+        self.null[active] = basis
+        self.sigma_lo = np.full(n, airframe.omega_min_rad_s**2)
+        self.sigma_hi = np.full(n, airframe.omega_max_rad_s**2)
+        self._work = np.empty((2, n))
+
+    def inputs(self, omega_rad_s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """u = Theta Omega^2, eqs. (14)-(15)."""
+        return self.theta @ (np.asarray(omega_rad_s, dtype=float) ** 2)
+
+    def allocate(self, u: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Rotor speeds [rad/s] for u = (u_z, u_phi, u_theta, u_psi), saturated by priority."""
+        out = np.empty(self.airframe.n_rotors)
+        allocate_into(
+            np.asarray(u, dtype=float),
+            self.pinv,
+            self.null,
+            self.sigma_lo,
+            self.sigma_hi,
+            self._work,
+            out,
+        )
+        return out

@@ -1,0 +1,63 @@
+"""Positions of each quantity in the plain arrays that the kernels take.
+
+Plant parameter vector ``p`` (one per vehicle), rotor table ``rot`` (one row per rotor), state
+vector ``x`` and disturbance vector ``dist``. Numba treats these module integers as constants.
+"""
+
+# --- plant parameter vector p -------------------------------------------------------------
+P_MASS = 0  # m [kg]
+P_IX = 1  # Ix [kg m^2]
+P_IY = 2  # Iy [kg m^2]
+P_IZ = 3  # Iz [kg m^2]
+P_JR = 4  # rotor inertia J_r [kg m^2]
+P_G = 5  # gravity g [m/s^2]
+P_NROT = 6  # number of rotors n
+P_TAU = 7  # motor time constant [s]
+P_KH = 8  # hub force coefficient [N / ((rad/s) (m/s))]
+P_KR = 9  # rotor rolling-moment (flapping) coefficient [N m / ((rad/s) (m/s))]
+P_CDA_X = 10  # frame C_D A along X_B [m^2]
+P_CDA_Y = 11
+P_CDA_Z = 12
+P_RHO = 13  # air density [kg/m^3]
+P_FLAGS = 14  # bit set of EFFECT_* below
+P_MODEL = 15  # MODEL_FULL or MODEL_SIMPLIFIED
+P_INPUT = 16  # INPUT_ROTOR_SPEEDS or INPUT_DIRECT_U
+P_OMEGA_MIN = 17  # [rad/s]
+P_OMEGA_MAX = 18  # [rad/s]
+NP = 19
+
+MODEL_FULL = 0  # eqs. (1)-(10)
+MODEL_SIMPLIFIED = 1  # eq. (19)
+INPUT_ROTOR_SPEEDS = 0  # commands are Omega_i [rad/s]
+INPUT_DIRECT_U = 1  # commands are u = (u_z, u_phi, u_theta, u_psi): the paper's shortcut
+
+EFFECT_HUB_FORCE = 1  # H_x, H_y of eq. (5)
+EFFECT_HUB_MOMENT = 2  # H about Z_B, eq. (6)
+EFFECT_GYRO = 4  # G_x, G_y, eq. (8)
+EFFECT_FLAPPING = 8  # B_x, B_y, eqs. (9)-(10)
+EFFECT_FRAME_DRAG = 16  # fuselage drag (Bouabdallah 2007)
+EFFECT_MOTOR = 32  # first-order motor dynamics
+EFFECT_ALL = 63
+
+# --- rotor table rot[i, :] ----------------------------------------------------------------
+R_X = 0  # l_i cos(alpha_i) [m]
+R_Y = 1  # l_i sin(alpha_i) [m]
+R_SPIN = 2  # S_pi
+R_B = 3  # effective thrust coefficient e_i b_i [N s^2]
+R_D = 4  # effective drag coefficient e_i d_i [N m s^2]
+R_PINV = 5  # 4 columns: Theta^+ row i, used to infer Omega_i in INPUT_DIRECT_U mode
+NRC = 9
+
+# --- state vector x --------------------------------------------------------------------------
+X_POS = 0  # x, y, z in R_E [m] (Z up)
+X_VEL = 3  # velocity in R_E [m/s]
+X_EUL = 6  # phi, theta, psi [rad]
+X_RATE = 9  # p, q, r in R_B [rad/s] (full model) or phi', theta', psi' (simplified, eq. 11)
+X_OMEGA = 12  # rotor speeds [rad/s] (state of the motor model)
+NX_BODY = 12
+
+# --- disturbance vector dist -----------------------------------------------------------------
+D_WIND = 0  # wind velocity in R_E [m/s]
+D_FORCE = 3  # external force in R_E [N]
+D_TORQUE = 6  # external torque in R_B [N m]
+ND = 9
