@@ -88,16 +88,8 @@ def pack_plant(
     n = a.n_rotors
     slots = n if n_rotor_slots is None else n_rotor_slots
     eff = np.ones(n) if plant.effectiveness is None else np.asarray(plant.effectiveness, float)
-    effects = (
-        plant.effects
-        if plant.model == "full"
-        else Effects(
-            **{
-                **{f.name: False for f in fields(Effects)},
-                "motor_dynamics": plant.effects.motor_dynamics,
-            }
-        )
-    )
+    # eq. (19) is the rigid body with u as input: no aerodynamic effect, no motor lag
+    effects = plant.effects if plant.model == "full" else Effects.none()
     if effects.motor_dynamics and a.motor_time_constant_s <= 0:
         effects = Effects(
             **{

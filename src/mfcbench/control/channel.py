@@ -1,0 +1,163 @@
+"""One SISO channel of eq. (22), q'' = Fbar_q + F_delta_q + beta_q u_q, under each control law.
+
+All laws share the tracking error e = y_r - y, its rate e' = y_r' - y', the integral int e
+and the PID polynomial s^3 + K_D s^2 + K_P s + K_I, so that a fair comparison changes only what
+each law knows or estimates (derivations in docs/theory.md):
+
+- PID       u = (y_r'' + g_ff + K_P e + K_I int e + K_D e') / beta      (g_ff = g on z only)
+- iPID      u = (-F_hat + y_r'' + K_P e + K_I int e + K_D e') / beta     eqs. (24), (27)
+- R-MFC     u = (-Fbar - F_hat_delta + y_r'' + PID) / beta               eqs. (29)-(33)
+- SMC       u = (-Fbar + y_r'' + PID + K_s sat(s / Phi)) / beta
+- SMC-MFC   u = (-Fbar - F_hat_delta + y_r'' + PID + K_s sat(s / Phi)) / beta
+            with s = e' + K_D e + K_P int e + K_I int int e, so that s' = F_tilde - K_s sat(s/Phi)
+- ADRC      u = (-z3 + y_r'' + K_P (y_r - z1) + K_D (y_r' - z2)) / beta, z from the linear ESO
+
+(R-MFC's beta_delta cancels: u = (ubar + beta_delta u_delta)/beta with ubar = -Fbar and
+u_delta = (...)/beta_delta gives the expression above.)
+
+The estimate of eq. (24)/(31) uses data up to the previous sample: F_hat(t) = y''(t - dt) -
+beta u(t - dt) [- Fbar(t - dt)], with y'' from the selected estimator.
+"""
+
+from __future__ import annotations
+
+from .._jit import kernel
+from .layout import (
+    CH_Z,
+    DIFF_ALGEBRAIC,
+    DIFF_EXACT,
+    G_DIFF,
+    G_ESO,
+    G_FILTER_TAU,
+    G_ILIM,
+    G_KD,
+    G_KI,
+    G_KP,
+    G_KS,
+    G_PHI,
+    KIND_ADRC,
+    KIND_IPID,
+    KIND_PID,
+    KIND_RMFC,
+    KIND_SMC,
+    S_BETA_PREV,
+    S_F_FILT,
+    S_FBAR_PREV,
+    S_FD_FILT,
+    S_FHAT,
+    S_INT,
+    S_INT2,
+    S_SLIDE,
+    S_U_PREV,
+    S_YD_PREV,
+    S_Z1,
+    S_Z2,
+    S_Z3,
+)
+
+
+@kernel
+def sat(v):
+    """Unit saturation, the boundary-layer replacement of sign()."""
+    return min(1.0, max(-1.0, v))
+
+
+@kernel
+def algebraic_estimate(ch, wy, wv, buf_y, buf_v, nbuf):
+    """Fliess-Join windowed estimate of F in y'' = F + v over the last nbuf samples:
+
+    F_hat = (60/T^5) int_0^T (T^2 - 6 T s + 6 s^2) y ds - (30/T^5) int_0^T s^2 (T - s)^2 v ds,
+
+    the integrals by Simpson's rule (weights wy, wv precomputed with the window; model-notes).
+    It is the window average of F: a delay of about T/2."""
+    f = 0.0
+    for j in range(nbuf):
+        f += wy[j] * buf_y[ch, j] - wv[j] * buf_v[ch, j]
+    return f
+
+
+@kernel
+def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, dt, g_ff):
+    """Advance channel ``ch`` by one controller sample and return its input u_q.
+
+    g: gains (6, NG); cs: channel states (6, NCS); est: (ready, F_alg, F_alg_delta) from the
+    algebraic estimator when selected; y, yd: measured output and rate; ydd_true: oracle
+    acceleration (DIFF_EXACT only); r, rd, rdd: reference and derivatives; fbar, beta: nominal
+    model terms of eq. (22) now; dt: controller sample time [s]; g_ff: gravity feed-forward."""
+    kp = g[ch, G_KP]
+    ki = g[ch, G_KI]
+    kd = g[ch, G_KD]
+    e = r - y
+    ed = rd - yd
+    # integral of e (rectangle rule at the controller rate), clamped for anti-windup
+    ilim = g[ch, G_ILIM]
+    ie = min(ilim, max(-ilim, cs[ch, S_INT] + e * dt))
+    cs[ch, S_INT] = ie
+    cs[ch, S_INT2] += ie * dt
+    pid = kp * e + ki * ie + kd * ed
+
+    # estimate of F over the last interval (under u_prev), eqs. (24) and (31). The low-pass
+    # filter acts on F_raw = y'' - beta u (not on y'' alone): filtering y'' only would leave the
+    # lagged y'' against the fresh beta u and close a fast unstable loop through the estimator.
+    diff = int(g[ch, G_DIFF])
+    if diff == DIFF_EXACT:
+        ydd = ydd_true
+    else:
+        ydd = (yd - cs[ch, S_YD_PREV]) / dt
+    f_raw = ydd - cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
+    a_f = dt / (g[ch, G_FILTER_TAU] + dt)
+    cs[ch, S_F_FILT] += a_f * (f_raw - cs[ch, S_F_FILT])
+    cs[ch, S_FD_FILT] += a_f * (f_raw - cs[ch, S_FBAR_PREV] - cs[ch, S_FD_FILT])
+    f_hat = cs[ch, S_F_FILT]
+    f_hat_delta = cs[ch, S_FD_FILT]
+    if diff == DIFF_ALGEBRAIC and est[0] > 0.5:
+        f_hat = est[1]
+        f_hat_delta = est[2]
+
+    slide = ed + kd * e + kp * ie + ki * cs[ch, S_INT2]
+    cs[ch, S_SLIDE] = slide
+    if kind == KIND_PID:
+        u = (rdd + g_ff + pid) / beta
+        cs[ch, S_FHAT] = 0.0
+    elif kind == KIND_IPID:
+        u = (-f_hat + rdd + pid) / beta
+        cs[ch, S_FHAT] = f_hat
+    elif kind == KIND_RMFC:
+        u = (-fbar - f_hat_delta + rdd + pid) / beta
+        cs[ch, S_FHAT] = f_hat_delta
+    elif kind == KIND_SMC:
+        u = (-fbar + rdd + pid + g[ch, G_KS] * sat(slide / g[ch, G_PHI])) / beta
+        cs[ch, S_FHAT] = 0.0
+    elif kind == KIND_ADRC:
+        # linear ESO, exact ZOH discretisation (Ad, Bv, By precomputed): z_k = Ad z + Bv v + By y
+        z1 = cs[ch, S_Z1]
+        z2 = cs[ch, S_Z2]
+        z3 = cs[ch, S_Z3]
+        v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
+        o = G_ESO
+        n1 = g[ch, o] * z1 + g[ch, o + 1] * z2 + g[ch, o + 2] * z3 + g[ch, o + 9] * v
+        n2 = g[ch, o + 3] * z1 + g[ch, o + 4] * z2 + g[ch, o + 5] * z3 + g[ch, o + 10] * v
+        n3 = g[ch, o + 6] * z1 + g[ch, o + 7] * z2 + g[ch, o + 8] * z3 + g[ch, o + 11] * v
+        n1 += g[ch, o + 12] * y
+        n2 += g[ch, o + 13] * y
+        n3 += g[ch, o + 14] * y
+        cs[ch, S_Z1] = n1
+        cs[ch, S_Z2] = n2
+        cs[ch, S_Z3] = n3
+        u = (-n3 + rdd + kp * (r - n1) + kd * (rd - n2)) / beta
+        cs[ch, S_FHAT] = n3
+    else:  # KIND_SMC_MFC
+        u = (-fbar - f_hat_delta + rdd + pid + g[ch, G_KS] * sat(slide / g[ch, G_PHI])) / beta
+        cs[ch, S_FHAT] = f_hat_delta
+
+    cs[ch, S_YD_PREV] = yd
+    cs[ch, S_BETA_PREV] = beta
+    cs[ch, S_FBAR_PREV] = fbar
+    cs[ch, S_U_PREV] = u
+    return u
+
+
+@kernel
+def channel_gravity_ff(ch, g_nominal):
+    """The PID baseline's only model knowledge: gravity on the z channel."""
+    return g_nominal if ch == CH_Z else 0.0

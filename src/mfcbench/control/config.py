@@ -1,0 +1,216 @@
+"""Controller configurations: per-channel gains, validation rules, and packing into kernel arrays.
+
+Rules checked (issue 3), each error naming the controller, the channel and the rule:
+- the closed-loop polynomial s^3 + K_D s^2 + K_P s + K_I of eq. (28) must be Hurwitz
+  (Routh: K_D > 0, K_P > 0, K_I >= 0, K_D K_P > K_I; paper footnote 2);
+- sliding gains K_s and boundary layers Phi must be > 0 (SMC, SMC-MFC);
+- ADRC observer bandwidth omega_o must be > 0 and below the Nyquist rate pi / dt.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import expm
+
+from . import layout as L
+
+Kind = Literal["pid", "ipid", "rmfc", "smc", "smc_mfc", "adrc"]
+Differentiator = Literal["finite_difference", "algebraic", "exact"]
+
+__all__ = [
+    "ChannelGains",
+    "ControllerConfig",
+    "ControllerConfigError",
+    "algebraic_weights",
+    "eso_matrices",
+    "pack_controller",
+]
+
+
+class ControllerConfigError(ValueError):
+    """A controller whose gains break a stability or sampling rule."""
+
+
+@dataclass(frozen=True)
+class ChannelGains:
+    """Gains of one channel: K_P [1/s^2], K_I [1/s^3], K_D [1/s]; sliding gain K_s [channel
+    acceleration units] and boundary layer Phi; ADRC observer bandwidth omega_o [rad/s];
+    anti-windup limit on |int e|."""
+
+    kp: float
+    ki: float
+    kd: float
+    ks: float = 0.0
+    phi: float = 0.0
+    observer_bandwidth: float = 0.0
+    integral_limit: float = math.inf
+
+    @staticmethod
+    def from_bandwidth(omega_rad_s: float, *, integral: bool = True) -> ChannelGains:
+        """Poles at -omega (triple; double with integral=False): the one tuning rule of the
+        study, the same for every controller (K_D = 3w, K_P = 3w^2, K_I = w^3)."""
+        w = omega_rad_s
+        if integral:
+            return ChannelGains(kp=3 * w * w, ki=w**3, kd=3 * w)
+        return ChannelGains(kp=w * w, ki=0.0, kd=2 * w)
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """One controller variant: a kind, its channel gains, sample time dt_s [s] and options.
+
+    ``gains`` maps channel name (x, y, z, phi, theta, psi) to :class:`ChannelGains`.
+    ``differentiator`` selects the estimate of y'' of the MFC family; ``filter_tau_s`` is the
+    low-pass time constant of the finite difference; ``window`` the algebraic window in samples.
+    """
+
+    name: str
+    kind: Kind
+    gains: dict[str, ChannelGains]
+    dt_s: float = 0.01
+    differentiator: Differentiator = "finite_difference"
+    filter_tau_s: float = 0.0
+    window: int = 5
+    tilt_max_rad: float = math.radians(35.0)
+    thrust_min_ratio: float = 0.1  # u_z >= ratio * m g
+    thrust_max_ratio: float = 2.5  # u_z <= ratio * m g (also limited by the rotors)
+    ref_filter_tau_s: float = 0.02
+    extra: dict[str, float] = field(default_factory=dict)
+
+    def with_gains(self, **channels: ChannelGains) -> ControllerConfig:
+        return replace(self, gains={**self.gains, **channels})
+
+    def validate(self, sim_dt_s: float | None = None) -> None:
+        """Raise ControllerConfigError naming the controller, channel and rule broken."""
+        who = f"controller {self.name!r} ({self.kind})"
+        if self.kind not in L.KIND_NAMES:
+            raise ControllerConfigError(f"{who}: unknown kind (known: {', '.join(L.KIND_NAMES)})")
+        if not self.dt_s > 0:
+            raise ControllerConfigError(f"{who}: dt_s must be > 0 (got {self.dt_s})")
+        if sim_dt_s is not None:
+            ratio = self.dt_s / sim_dt_s
+            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+                raise ControllerConfigError(
+                    f"{who}: dt_s = {self.dt_s} s must be a multiple of the simulation step "
+                    f"{sim_dt_s} s"
+                )
+        if self.differentiator == "algebraic" and (self.window < 3 or self.window % 2 == 0):
+            raise ControllerConfigError(
+                f"{who}: algebraic window must be an odd number of samples >= 3 (Simpson), "
+                f"got {self.window}"
+            )
+        missing = [c for c in L.CHANNEL_NAMES if c not in self.gains]
+        if missing:
+            raise ControllerConfigError(f"{who}: no gains for channel(s) {', '.join(missing)}")
+        for ch in L.CHANNEL_NAMES:
+            g = self.gains[ch]
+            where = f"{who}, channel {ch}"
+            if not (g.kd > 0 and g.kp > 0 and g.ki >= 0):
+                raise ControllerConfigError(
+                    f"{where}: s^3 + K_D s^2 + K_P s + K_I is not Hurwitz: need K_D > 0, K_P > 0, "
+                    f"K_I >= 0 (got K_P={g.kp}, K_I={g.ki}, K_D={g.kd})"
+                )
+            if g.kd * g.kp <= g.ki:
+                raise ControllerConfigError(
+                    f"{where}: s^3 + K_D s^2 + K_P s + K_I is not Hurwitz: need K_D K_P > K_I "
+                    f"(got {g.kd} * {g.kp} = {g.kd * g.kp:g} <= {g.ki})"
+                )
+            if self.kind in ("smc", "smc_mfc"):
+                if not g.ks > 0:
+                    raise ControllerConfigError(
+                        f"{where}: sliding gain K_s must be > 0 (got {g.ks})"
+                    )
+                if not g.phi > 0:
+                    raise ControllerConfigError(
+                        f"{where}: boundary layer Phi must be > 0 (got {g.phi})"
+                    )
+            if self.kind == "adrc":
+                nyquist = math.pi / self.dt_s
+                if not 0 < g.observer_bandwidth < nyquist:
+                    raise ControllerConfigError(
+                        f"{where}: observer bandwidth must be in (0, pi/dt = {nyquist:.4g}) rad/s "
+                        f"(Nyquist rate of dt = {self.dt_s} s), got {g.observer_bandwidth}"
+                    )
+
+
+def eso_matrices(omega_o: float, dt: float) -> NDArray[np.float64]:
+    """Exact ZOH discretisation of the linear ESO (Gao 2003) for y'' = F + v:
+
+    z' = (A - l C) z + B v + l y, l = (3 w, 3 w^2, w^3) (observer poles at -w),
+    returned as 15 numbers: Ad (3x3 row major), Bv (3), By (3)."""
+    a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    lvec = np.array([3 * omega_o, 3 * omega_o**2, omega_o**3])
+    c = np.array([1.0, 0.0, 0.0])
+    big = np.zeros((5, 5))
+    big[:3, :3] = a - np.outer(lvec, c)
+    big[1, 3] = 1.0
+    big[:3, 4] = lvec
+    e = expm(big * dt)
+    return np.concatenate([e[:3, :3].ravel(), e[:3, 3], e[:3, 4]])
+
+
+def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
+    """(2, window) Simpson weights of the Fliess-Join estimate over T = (window - 1) dt:
+    row 0 multiplies y, row 1 the input term v = beta u (model-notes, eq. for F_hat)."""
+    s = np.arange(window) * dt
+    big_t = (window - 1) * dt
+    simpson = np.ones(window)
+    simpson[1:-1:2] = 4.0
+    simpson[2:-1:2] = 2.0
+    simpson *= dt / 3.0
+    wy = 60.0 / big_t**5 * (big_t**2 - 6 * big_t * s + 6 * s**2) * simpson
+    wv = 30.0 / big_t**5 * s**2 * (big_t - s) ** 2 * simpson
+    return np.stack([wy, wv])
+
+
+def pack_controller(
+    cfg: ControllerConfig,
+    sim_dt_s: float,
+    mass_kg: float,
+    inertia: tuple[float, float, float],
+    gravity: float,
+    max_thrust_n: float,
+    window_slots: int,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """gains (6, NG), opts (NO,), algebraic weights (2, window_slots) for the kernel.
+
+    mass_kg, inertia, gravity: the nominal model the controller believes (eq. 19)."""
+    cfg.validate(sim_dt_s)
+    steps = round(cfg.dt_s / sim_dt_s)
+    dtc = steps * sim_dt_s
+    gains = np.zeros((L.N_CHANNELS, L.NG))
+    diff = L.DIFF_NAMES.index(cfg.differentiator)
+    for i, ch in enumerate(L.CHANNEL_NAMES):
+        g = cfg.gains[ch]
+        gains[i, L.G_KP] = g.kp
+        gains[i, L.G_KI] = g.ki
+        gains[i, L.G_KD] = g.kd
+        gains[i, L.G_KS] = g.ks
+        gains[i, L.G_PHI] = g.phi if g.phi > 0 else 1.0
+        gains[i, L.G_ILIM] = g.integral_limit if math.isfinite(g.integral_limit) else 1e300
+        gains[i, L.G_DIFF] = diff
+        gains[i, L.G_FILTER_TAU] = cfg.filter_tau_s
+        if cfg.kind == "adrc":
+            gains[i, L.G_ESO : L.G_ESO + 15] = eso_matrices(g.observer_bandwidth, dtc)
+    opts = np.zeros(L.NO)
+    opts[L.O_KIND] = L.KIND_NAMES.index(cfg.kind)
+    opts[L.O_CTRL_STEPS] = steps
+    opts[L.O_TILT_MAX] = cfg.tilt_max_rad
+    weight = mass_kg * gravity
+    opts[L.O_THRUST_MIN] = cfg.thrust_min_ratio * weight
+    opts[L.O_THRUST_MAX] = min(cfg.thrust_max_ratio * weight, max_thrust_n)
+    opts[L.O_WINDOW] = cfg.window
+    opts[L.O_REF_FILTER_TAU] = cfg.ref_filter_tau_s
+    opts[L.O_MASS] = mass_kg
+    opts[L.O_IX], opts[L.O_IY], opts[L.O_IZ] = inertia
+    opts[L.O_G] = gravity
+    w = np.zeros((2, window_slots))
+    if cfg.differentiator == "algebraic":
+        w = np.zeros((2, window_slots))
+        w[:, : cfg.window] = algebraic_weights(cfg.window, dtc)
+    return gains, opts, w

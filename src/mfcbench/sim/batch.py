@@ -1,0 +1,256 @@
+"""From run descriptions (plain Python objects) to the closed-loop kernel's arrays and back.
+
+A :class:`RunSpec` is one closed-loop simulation: plant, the nominal airframe the controller
+believes, the controller, the reference, and the disturbance arrays. :func:`simulate_runs`
+packs a list of them into one batch (rotor tables padded to the largest airframe), calls
+:func:`mfcbench.sim.kernel.run_batch`, and returns one :class:`RunResult` per spec.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..airframe.allocation import Mixer
+from ..airframe.geometry import Airframe
+from ..control import layout as CL
+from ..control.config import ControllerConfig, pack_controller
+from ..dynamics import indices as ix
+from ..dynamics.plant import Plant, initial_state, pack_plant
+from ..metrics import NM
+from ..references.base import REF_POS, REF_YAW, Reference
+from . import kernel as K
+
+__all__ = ["RunResult", "RunSpec", "history_columns", "simulate_runs"]
+
+
+@dataclass
+class RunSpec:
+    """One closed-loop run.
+
+    dist: (K, 9) wind [m/s, R_E], force [N, R_E], torque [N m, R_B] per controller sample, or
+    None for none. noise_std / noise_bias: (12,) on the measured state (x y z, v, euler, rates).
+    fault_time_s and fault_effectiveness: a rotor loss of effectiveness at that time;
+    reallocate: the allocation switches to the weakened mixer at the fault (detection assumed).
+    """
+
+    plant: Plant
+    controller: ControllerConfig
+    reference: Reference
+    duration_s: float
+    dt_s: float = 1e-3
+    nominal: Airframe | None = None
+    dist: NDArray[np.float64] | None = None
+    noise_std: NDArray[np.float64] | None = None
+    noise_bias: NDArray[np.float64] | None = None
+    seed: int = 0
+    fault_time_s: float = math.inf
+    fault_effectiveness: tuple[float, ...] | None = None
+    reallocate: bool = True
+    history_stride: int = 10
+    divergence_angle_rad: float = math.radians(85.0)
+    divergence_position_m: float = 50.0
+    x0: NDArray[np.float64] | None = None
+    label: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def n_steps(self) -> int:
+        return round(self.duration_s / self.dt_s)
+
+    @property
+    def ctrl_steps(self) -> int:
+        return round(self.controller.dt_s / self.dt_s)
+
+
+@dataclass
+class RunResult:
+    spec: RunSpec
+    metrics: NDArray[np.float64]  # (NM,) see mfcbench.metrics
+    history: NDArray[np.float64]  # (rows, columns) see history_columns(n_rotors)
+
+
+def history_columns(n_rotors: int) -> list[str]:
+    """Names of the time-history columns written by the kernel."""
+    cols = [
+        "t",
+        "x",
+        "y",
+        "z",
+        "vx",
+        "vy",
+        "vz",
+        "phi",
+        "theta",
+        "psi",
+        "p",
+        "q",
+        "r",
+        "x_ref",
+        "y_ref",
+        "z_ref",
+        "psi_ref",
+        "phi_ref",
+        "theta_ref",
+        "u_z",
+        "u_phi",
+        "u_theta",
+        "u_psi",
+        "power_w",
+        "energy_j",
+    ]
+    cols += [f"fhat_{c}" for c in ("x", "y", "z", "phi", "theta", "psi")]
+    cols += [f"s_{c}" for c in ("x", "y", "z", "phi", "theta", "psi")]
+    cols += [f"omega_{i + 1}" for i in range(n_rotors)]
+    return cols
+
+
+def _sampled_reference(spec: RunSpec) -> NDArray[np.float64]:
+    t = np.arange(spec.n_steps + 1) * spec.dt_s
+    return np.ascontiguousarray(spec.reference.sample(t).as_array())
+
+
+def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
+    """Simulate every run in one kernel call; runs may differ in everything but the step
+    count per history row (the history array is padded to the longest run)."""
+    if not specs:
+        return []
+    nmax = max(s.plant.airframe.n_rotors for s in specs)
+    nx = ix.NX_BODY + nmax
+    nb = len(specs)
+    steps = [s.n_steps for s in specs]
+    if len({(s.n_steps, s.dt_s) for s in specs}) != 1:
+        raise ValueError("runs of one batch must share duration and step (group them first)")
+    n_steps = steps[0]
+    windows = max(max(s.controller.window for s in specs), 3)
+    p = np.zeros((nb, ix.NP))
+    rot = np.zeros((nb, nmax, ix.NRC))
+    rot_fault = np.zeros((nb, nmax, ix.NRC))
+    x0 = np.zeros((nb, nx))
+    gains = np.zeros((nb, CL.N_CHANNELS, CL.NG))
+    opts = np.zeros((nb, CL.NO))
+    alg = np.zeros((nb, 2, windows))
+    pinv = np.zeros((nb, 2, nmax, 4))
+    theta = np.zeros((nb, 2, 4, nmax))
+    null_dim = 0
+    mixers = []
+    for s in specs:
+        nominal = s.nominal or s.plant.airframe
+        healthy = Mixer(nominal)
+        faulty = healthy
+        if s.fault_effectiveness is not None and s.reallocate:
+            faulty = Mixer(nominal, np.asarray(s.fault_effectiveness, float))
+        mixers.append((healthy, faulty))
+        null_dim = max(null_dim, healthy.null.shape[1], faulty.null.shape[1])
+    null = np.zeros((nb, 2, nmax, max(null_dim, 1)))
+    sig_lo = np.zeros((nb, nmax))
+    sig_hi = np.zeros((nb, nmax))
+    ref_cache: dict[int, int] = {}
+    ref_arrays: list[NDArray[np.float64]] = []
+    ref_id = np.zeros(nb, dtype=np.int64)
+    ctrl_samples = max(math.ceil(n_steps / s.ctrl_steps) for s in specs)
+    dist = np.zeros((nb, ctrl_samples, ix.ND))
+    noise_std = np.zeros((nb, 12))
+    noise_bias = np.zeros((nb, 12))
+    seeds = np.zeros(nb, dtype=np.int64)
+    lim = np.zeros((nb, K.NL))
+    for b, s in enumerate(specs):
+        a = s.plant.airframe
+        n = a.n_rotors
+        p[b], rot[b, :n] = pack_plant(s.plant)
+        if s.fault_effectiveness is not None:
+            eff = np.asarray(s.fault_effectiveness, float) * np.asarray(
+                s.plant.effectiveness or np.ones(n)
+            )
+            _, rot_fault[b, :n] = pack_plant(
+                Plant(
+                    a, s.plant.model, s.plant.effects, s.plant.inputs, tuple(eff), s.plant.gravity
+                )
+            )
+        else:
+            rot_fault[b] = rot[b]
+        key = id(s.reference)
+        if key not in ref_cache:
+            ref_cache[key] = len(ref_arrays)
+            ref_arrays.append(_sampled_reference(s))
+        ref_id[b] = ref_cache[key]
+        r0 = ref_arrays[ref_id[b]][0]
+        if s.x0 is None:
+            x = initial_state(
+                s.plant, position=r0[REF_POS : REF_POS + 3], euler=(0.0, 0.0, r0[REF_YAW])
+            )
+        else:
+            x = np.asarray(s.x0, float)
+        x0[b, : x.shape[0]] = x
+        nominal = s.nominal or a
+        healthy, faulty = mixers[b]
+        max_thrust = float(np.sum(healthy.theta[0]) * nominal.omega_max_rad_s**2)
+        gains[b], opts[b], alg[b] = pack_controller(
+            s.controller,
+            s.dt_s,
+            nominal.mass_kg,
+            nominal.inertia_kgm2,
+            s.plant.gravity,
+            max_thrust,
+            windows,
+        )
+        for k, mx in enumerate((healthy, faulty)):
+            nn = mx.pinv.shape[0]
+            pinv[b, k, :nn] = mx.pinv
+            theta[b, k, :, :nn] = mx.theta
+            null[b, k, :nn, : mx.null.shape[1]] = mx.null
+        sig_lo[b, :n] = healthy.sigma_lo
+        sig_hi[b, :n] = healthy.sigma_hi
+        if s.dist is not None:
+            d = np.asarray(s.dist, float)
+            kk = min(d.shape[0], ctrl_samples)
+            dist[b, :kk] = d[:kk]
+        if s.noise_std is not None:
+            noise_std[b] = s.noise_std
+        if s.noise_bias is not None:
+            noise_bias[b] = s.noise_bias
+        seeds[b] = s.seed % (2**32)
+        lim[b, K.L_DT] = s.dt_s
+        lim[b, K.L_NSTEPS] = n_steps
+        lim[b, K.L_HIST_STRIDE] = s.history_stride
+        lim[b, K.L_DIV_ANGLE] = s.divergence_angle_rad
+        lim[b, K.L_DIV_POS] = s.divergence_position_m
+        lim[b, K.L_T_FAULT] = s.fault_time_s if math.isfinite(s.fault_time_s) else 1e300
+        lim[b, K.L_REALLOC] = 1.0 if s.reallocate else 0.0
+    refs = np.stack(ref_arrays)
+    stride = min(s.history_stride for s in specs)
+    rows = n_steps // stride + 1
+    out_metrics = np.zeros((nb, NM))
+    out_hist = np.zeros((nb, rows, K.NH_FIXED + nmax))
+    K.run_batch(
+        p,
+        rot,
+        rot_fault,
+        x0,
+        gains,
+        opts,
+        alg,
+        pinv,
+        null,
+        theta,
+        sig_lo,
+        sig_hi,
+        refs,
+        ref_id,
+        dist,
+        noise_std,
+        noise_bias,
+        seeds,
+        lim,
+        out_metrics,
+        out_hist,
+    )
+    results = []
+    for b, s in enumerate(specs):
+        n = s.plant.airframe.n_rotors
+        h = out_hist[b, : n_steps // s.history_stride + 1, : K.NH_FIXED + n]
+        results.append(RunResult(spec=s, metrics=out_metrics[b].copy(), history=h.copy()))
+    return results
