@@ -156,7 +156,8 @@ def eso_matrices(omega_o: float, dt: float) -> NDArray[np.float64]:
 
 def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
     """(2, window) Simpson weights of the Fliess-Join estimate over T = (window - 1) dt:
-    row 0 multiplies y, row 1 the input term v = beta u (model-notes, eq. for F_hat)."""
+    row 0 multiplies y, row 1 the input term v = beta u (model-notes, eq. for F_hat), oldest
+    sample first."""
     s = np.arange(window) * dt
     big_t = (window - 1) * dt
     simpson = np.ones(window)
@@ -165,6 +166,11 @@ def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
     simpson *= dt / 3.0
     wy = 60.0 / big_t**5 * (big_t**2 - 6 * big_t * s + 6 * s**2) * simpson
     wv = 30.0 / big_t**5 * s**2 * (big_t - s) ** 2 * simpson
+    # Simpson is exact for the y-kernel on 1 and s (degree <= 3) but not on s^2 / 2 or on the
+    # degree-4 input kernel: normalise both so that the discrete rule is exact for constant F
+    # and constant input (sum wv = 1, sum wy s^2/2 = 1); 1.6 % bias at 5 samples otherwise.
+    wy /= wy @ (0.5 * s**2)
+    wv /= wv.sum()
     return np.stack([wy, wv])
 
 

@@ -122,8 +122,15 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
     nx = ix.NX_BODY + nmax
     nb = len(specs)
     steps = [s.n_steps for s in specs]
-    if len({(s.n_steps, s.dt_s) for s in specs}) != 1:
-        raise ValueError("runs of one batch must share duration and step (group them first)")
+    keys = [(s.n_steps, s.dt_s) for s in specs]
+    if len(set(keys)) != 1:
+        # one kernel call per (duration, step) group, results back in the order given
+        out: list[RunResult | None] = [None] * len(specs)
+        for group in dict.fromkeys(keys):
+            idx = [i for i, k in enumerate(keys) if k == group]
+            for i, r in zip(idx, simulate_runs([specs[i] for i in idx]), strict=True):
+                out[i] = r
+        return [r for r in out if r is not None]
     n_steps = steps[0]
     windows = max(max(s.controller.window for s in specs), 3)
     p = np.zeros((nb, ix.NP))

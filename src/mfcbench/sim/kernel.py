@@ -558,17 +558,7 @@ def run_batch(
             power_prev = pw
             if pw > out_metrics[b, M_PEAK_POWER]:
                 out_metrics[b, M_PEAK_POWER] = pw
-            for c in range(7):
-                base = c * N_TRACK
-                a0 = abs(e_prev[c])
-                a1 = abs(e[c])
-                out_metrics[b, base + M_ISE] += 0.5 * dt * (e_prev[c] ** 2 + e[c] ** 2)
-                out_metrics[b, base + M_IAE] += 0.5 * dt * (a0 + a1)
-                out_metrics[b, base + M_ITAE] += 0.5 * dt * (t * a0 + t1 * a1)
-                if a1 > out_metrics[b, base + M_MAXABS]:
-                    out_metrics[b, base + M_MAXABS] = a1
-                out_metrics[b, base + M_FINAL] = a1
-                e_prev[c] = e[c]
+            accumulate_tracking(out_metrics, b, e_prev, e, t, t1)
             if (step + 1) % stride == 0 and row < out_hist.shape[1]:
                 _write_hist(
                     out_hist,
@@ -611,6 +601,24 @@ def run_batch(
         out_metrics[b, M_ENERGY] = energy
         out_metrics[b, M_SAT_FRACTION] = sat_count / max(ctrl_count, 1)
         out_metrics[b, M_DURATION] = t1 if diverged else nsteps * dt
+
+
+@kernel
+def accumulate_tracking(metrics, b, e_prev, e, t0, t1):
+    """Trapezoid on [t0, t1] of e^2, |e|, t|e| for each error channel, running max and final
+    value (docs/metrics.md); e_prev takes the new values."""
+    half = 0.5 * (t1 - t0)
+    for c in range(e.shape[0]):
+        base = c * N_TRACK
+        a0 = abs(e_prev[c])
+        a1 = abs(e[c])
+        metrics[b, base + M_ISE] += half * (e_prev[c] * e_prev[c] + e[c] * e[c])
+        metrics[b, base + M_IAE] += half * (a0 + a1)
+        metrics[b, base + M_ITAE] += half * (t0 * a0 + t1 * a1)
+        if max(a0, a1) > metrics[b, base + M_MAXABS]:
+            metrics[b, base + M_MAXABS] = max(a0, a1)
+        metrics[b, base + M_FINAL] = a1
+        e_prev[c] = e[c]
 
 
 @kernel
