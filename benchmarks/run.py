@@ -9,11 +9,16 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bench_plant
+import bench_study
+import cold
 
 
 def main() -> None:
     r = bench_plant.run()
-    print(f"plant kernel compile/cache load: {r['compile_s']:.2f} s")
+    print(
+        f"plant kernel: cold compile {cold.cold_seconds(cold.PLANT):.2f} s, "
+        f"cache load {r['compile_s']:.2f} s"
+    )
     print(
         f"one vehicle, full model, all effects: {r['single_steps_per_s']:,.0f} steps/s "
         "(target 1,000,000)"
@@ -21,6 +26,16 @@ def main() -> None:
     print(
         f"batch of 1000 vehicles: {r['batch_vehicle_steps_per_s']:,.0f} vehicle-steps/s "
         "(target 1,000,000)"
+    )
+    s = bench_study.run()
+    print(
+        f"closed-loop kernel: cold compile {cold.cold_seconds(cold.STUDY):.2f} s, "
+        f"cache load {s['compile_s']:.2f} s"
+    )
+    print(
+        "study of 6 controllers x 30 s at 1 kHz, full model, all effects, wind: "
+        f"{s['wall_s']:.2f} s wall ({s['steps_per_s']:,.0f} steps/s; target < 2 s), "
+        f"diverged runs: {s['diverged']:.0f}"
     )
 
 

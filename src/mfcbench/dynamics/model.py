@@ -56,58 +56,12 @@ from .indices import (
 
 
 @kernel
-def rotor_speeds(x, p, rot, cmd, omega):
-    """Actual rotor speeds Omega_i [rad/s] into ``omega``.
-
-    With first-order motors they are states; otherwise the commanded speeds (clipped to the
-    limits). In direct-u mode they are inferred as sqrt(max(0, Theta^+ u)), so that the
-    speed-dependent aerodynamic effects still act."""
-    n = int(p[P_NROT])
-    flags = int(p[P_FLAGS])
-    if int(p[P_INPUT]) == INPUT_DIRECT_U:
-        for i in range(n):
-            s = 0.0
-            for k in range(4):
-                s += rot[i, R_PINV + k] * cmd[k]
-            omega[i] = math.sqrt(max(s, 0.0))
-    elif flags & EFFECT_MOTOR:
-        for i in range(n):
-            omega[i] = max(x[X_OMEGA + i], 0.0)
-    else:
-        wmax = p[P_OMEGA_MAX]
-        for i in range(n):
-            omega[i] = min(max(cmd[i], 0.0), wmax)
-
-
-@kernel
-def body_inputs(p, rot, cmd, omega):
-    """u = (u_z, u_phi, u_theta, u_psi) = Theta Omega^2, eqs. (12), (14)-(15), as a tuple.
-
-    u_z = sum b_i Omega_i^2 [N]; u_phi = M_phi = sum l_i sin(a_i) T_i, u_theta = M_theta =
-    -sum l_i cos(a_i) T_i, u_psi = Q = sum S_pi d_i Omega_i^2 [N m] (eq. 6). Accumulated in
-    scalars: writing into an array inside the loop defeats LLVM's alias analysis (10x slower)."""
-    if int(p[P_INPUT]) == INPUT_DIRECT_U:
-        return cmd[0], cmd[1], cmd[2], cmd[3]
-    n = int(p[P_NROT])
-    uz = 0.0
-    uphi = 0.0
-    utheta = 0.0
-    upsi = 0.0
-    for i in range(n):
-        w2 = omega[i] * omega[i]
-        t = rot[i, R_B] * w2
-        uz += t
-        uphi += rot[i, R_Y] * t
-        utheta -= rot[i, R_X] * t
-        upsi += rot[i, R_SPIN] * rot[i, R_D] * w2
-    return uz, uphi, utheta, upsi
-
-
-@kernel
 def derivatives(x, p, rot, cmd, dist, omega, dx):
     """dx/dt for state x under held command ``cmd`` and disturbance ``dist``.
 
-    omega (n,) is scratch, left holding the rotor speeds."""
+    omega (n,) is scratch, left holding the rotor speeds. One pass over the rotors gathers
+    the inputs of eqs. (12)-(15) and every aerodynamic term, accumulated in scalars (array
+    writes inside the loop defeat LLVM's alias analysis and cost a factor of ~2)."""
     m = p[P_MASS]
     ix = p[P_IX]
     iy = p[P_IY]
@@ -115,13 +69,20 @@ def derivatives(x, p, rot, cmd, dist, omega, dx):
     g = p[P_G]
     n = int(p[P_NROT])
     flags = int(p[P_FLAGS])
-
-    rotor_speeds(x, p, rot, cmd, omega)
-    uz, uphi, utheta, upsi = body_inputs(p, rot, cmd, omega)
+    direct = int(p[P_INPUT]) == INPUT_DIRECT_U
+    motor = (flags & EFFECT_MOTOR) != 0 and not direct
+    full = int(p[P_MODEL]) != MODEL_SIMPLIFIED
+    hub_force = (flags & EFFECT_HUB_FORCE) != 0
+    hub_moment = (flags & EFFECT_HUB_MOMENT) != 0
+    flapping = (flags & EFFECT_FLAPPING) != 0
+    wmax = p[P_OMEGA_MAX]
 
     phi = x[6]
     theta = x[7]
     psi = x[8]
+    pr = x[9]
+    qr = x[10]
+    rr = x[11]
     sph = math.sin(phi)
     cph = math.cos(phi)
     sth = math.sin(theta)
@@ -139,69 +100,93 @@ def derivatives(x, p, rot, cmd, dist, omega, dx):
     r21 = cth * sph
     r22 = cth * cph
 
+    # airspeed in R_B: V_B = R^T (v - wind), eq. (2) with the wind
+    ax = x[3] - dist[D_WIND]
+    ay = x[4] - dist[D_WIND + 1]
+    az = x[5] - dist[D_WIND + 2]
+    vbx = r00 * ax + r10 * ay + r20 * az
+    vby = r01 * ax + r11 * ay + r21 * az
+    vbz = r02 * ax + r12 * ay + r22 * az
+
+    kh = p[P_KH]
+    kr = p[P_KR]
+    uz = 0.0  # u = Theta Omega^2, eqs. (12), (14)-(15)
+    uphi = 0.0
+    utheta = 0.0
+    upsi = 0.0
+    fbx = 0.0  # hub forces, eq. (5)
+    fby = 0.0
+    mxa = 0.0  # flapping, eqs. (9)-(10)
+    mya = 0.0
+    mza = 0.0  # hub moment, eq. (6)
+    sum_spin_omega = 0.0
+    for i in range(n):
+        if direct:
+            s = 0.0
+            for k in range(4):
+                s += rot[i, R_PINV + k] * cmd[k]
+            w = math.sqrt(max(s, 0.0))
+        elif motor:
+            w = max(x[X_OMEGA + i], 0.0)
+        else:
+            w = min(max(cmd[i], 0.0), wmax)
+        omega[i] = w
+        spin = rot[i, R_SPIN]
+        xi = rot[i, R_X]
+        yi = rot[i, R_Y]
+        w2 = w * w
+        t = rot[i, R_B] * w2  # T_i = b Omega_i^2
+        uz += t
+        uphi += yi * t  # M_phi = sum l_i sin(a_i) T_i
+        utheta -= xi * t  # M_theta = -sum l_i cos(a_i) T_i
+        upsi += spin * rot[i, R_D] * w2  # Q = sum S_pi d Omega_i^2
+        sum_spin_omega += spin * w
+        if full:
+            # in-plane airspeed at hub i: V_B + w x r_i (r_i = (x_i, y_i, 0))
+            vix = vbx - rr * yi
+            viy = vby + rr * xi
+            # H_i = k_h Omega_i v_i along the airspeed (BET, linear in mu), eq. (5)
+            hxi = kh * w * vix
+            hyi = kh * w * viy
+            if hub_force:
+                fbx -= hxi
+                fby -= hyi
+            if hub_moment:
+                # H = sum l_i s_ai H_xi - sum l_i c_ai H_yi, eq. (6)
+                mza += yi * hxi - xi * hyi
+            if flapping:
+                # B_x = sum S_pi B_xi, B_y = sum S_pi B_yi (eq. 10, typo fixed): advancing-blade
+                # rolling moment k_r Omega_i v_i, its sign set by the spin
+                mxa += spin * kr * w * vix
+                mya += spin * kr * w * viy
+    if direct:
+        uz = cmd[0]
+        uphi = cmd[1]
+        utheta = cmd[2]
+        upsi = cmd[3]
+
     for k in range(3):
         dx[k] = x[3 + k]
-
     fx_e = dist[D_FORCE]
     fy_e = dist[D_FORCE + 1]
     fz_e = dist[D_FORCE + 2]
 
-    if int(p[P_MODEL]) == MODEL_SIMPLIFIED:
+    if not full:
         # eq. (19): state 9..11 holds the Euler rates (approximation 11)
-        dphi = x[9]
-        dth = x[10]
-        dps = x[11]
         dx[3] = (uz * r02 + fx_e) / m
         dx[4] = (uz * r12 + fy_e) / m
         dx[5] = -g + (uz * r22 + fz_e) / m
-        dx[6] = dphi
-        dx[7] = dth
-        dx[8] = dps
-        dx[9] = (iy - iz) / ix * dth * dps + (uphi + dist[D_TORQUE]) / ix
-        dx[10] = (iz - ix) / iy * dphi * dps + (utheta + dist[D_TORQUE + 1]) / iy
-        dx[11] = (ix - iy) / iz * dphi * dth + (upsi + dist[D_TORQUE + 2]) / iz
+        dx[6] = pr
+        dx[7] = qr
+        dx[8] = rr
+        dx[9] = (iy - iz) / ix * qr * rr + (uphi + dist[D_TORQUE]) / ix
+        dx[10] = (iz - ix) / iy * pr * rr + (utheta + dist[D_TORQUE + 1]) / iy
+        dx[11] = (ix - iy) / iz * pr * qr + (upsi + dist[D_TORQUE + 2]) / iz
     else:
-        pr = x[9]
-        qr = x[10]
-        rr = x[11]
-        # airspeed in R_B: V_B = R^T (v - wind), eq. (2) with the wind
-        ax = x[3] - dist[D_WIND]
-        ay = x[4] - dist[D_WIND + 1]
-        az = x[5] - dist[D_WIND + 2]
-        vbx = r00 * ax + r10 * ay + r20 * az
-        vby = r01 * ax + r11 * ay + r21 * az
-        vbz = r02 * ax + r12 * ay + r22 * az
-
-        fbx = 0.0
-        fby = 0.0
         fbz = uz
-        mx = uphi
-        my = utheta
-        mz = upsi
-        kh = p[P_KH]
-        kr = p[P_KR]
-        sum_spin_omega = 0.0
-        for i in range(n):
-            w = omega[i]
-            sum_spin_omega += rot[i, R_SPIN] * w
-            # in-plane airspeed at hub i: V_B + w x r_i (r_i = (x_i, y_i, 0))
-            vix = vbx - rr * rot[i, R_Y]
-            viy = vby + rr * rot[i, R_X]
-            if flags & (EFFECT_HUB_FORCE | EFFECT_HUB_MOMENT):
-                # H_i = k_h Omega_i v_i, along the airspeed (BET, linear in mu), eq. (5)
-                hxi = kh * w * vix
-                hyi = kh * w * viy
-                if flags & EFFECT_HUB_FORCE:
-                    fbx -= hxi
-                    fby -= hyi
-                if flags & EFFECT_HUB_MOMENT:
-                    # H = sum l_i s_ai H_xi - sum l_i c_ai H_yi, eq. (6)
-                    mz += rot[i, R_Y] * hxi - rot[i, R_X] * hyi
-            if flags & EFFECT_FLAPPING:
-                # B_x = sum S_pi B_xi, B_y = sum S_pi B_yi (eq. 10 with its typo fixed): the
-                # advancing-blade rolling moment k_r Omega_i v_i, sign set by the spin
-                mx += rot[i, R_SPIN] * kr * w * vix
-                my += rot[i, R_SPIN] * kr * w * viy
+        mx = uphi + mxa
+        my = utheta + mya
+        mz = upsi + mza
         if flags & EFFECT_GYRO:
             # G_x = J_r q sum S_pi Omega_i, G_y = -J_r p sum S_pi Omega_i, eq. (8)
             mx += p[P_JR] * qr * sum_spin_omega
@@ -213,7 +198,6 @@ def derivatives(x, p, rot, cmd, dist, omega, dx):
             fbx -= half_rho_v * p[P_CDA_X] * vbx
             fby -= half_rho_v * p[P_CDA_Y] * vby
             fbz -= half_rho_v * p[P_CDA_Z] * vbz
-
         # m chi'' = R F_B - m g e3 + F_ext, eqs. (4)-(5)
         dx[3] = (r00 * fbx + r01 * fby + r02 * fbz + fx_e) / m
         dx[4] = (r10 * fbx + r11 * fby + r12 * fbz + fy_e) / m
@@ -232,9 +216,8 @@ def derivatives(x, p, rot, cmd, dist, omega, dx):
     nx = x.shape[0]
     for k in range(X_OMEGA, nx):
         dx[k] = 0.0
-    if flags & EFFECT_MOTOR and int(p[P_INPUT]) != INPUT_DIRECT_U:
+    if motor:
         tau = p[P_TAU]
-        wmax = p[P_OMEGA_MAX]
         for i in range(n):
             target = min(max(cmd[i], 0.0), wmax)
             dx[X_OMEGA + i] = (target - x[X_OMEGA + i]) / tau

@@ -54,6 +54,9 @@ from ..control.layout import (
     S_REF_PREV,
     S_SLIDE,
     S_U_PREV,
+    S_YD_PREV,
+    S_Z1,
+    S_Z2,
     S_Z3,
 )
 from ..dynamics.indices import (
@@ -315,6 +318,13 @@ def run_batch(
                     push(buf_v, ch, buf_count, v, nw_run)
                     push(buf_vd, ch, buf_count, v + cs[ch, S_FBAR_PREV], nw_run)
                 buf_count += 1
+                if j == 0:
+                    # observers start on the first measurement (no start-up transient)
+                    rates0 = (meas[3], meas[4], meas[5], dphi, dth, dpsi)
+                    for ch in range(6):
+                        cs[ch, S_Z1] = ys[ch]
+                        cs[ch, S_Z2] = rates0[ch]
+                        cs[ch, S_YD_PREV] = rates0[ch]
                 ready = algebraic and buf_count >= nw_run
                 nbuf = min(buf_count, nw_run)
 
