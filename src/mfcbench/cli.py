@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import math
-from typing import Annotated
+from pathlib import Path
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -112,3 +114,186 @@ def airframes(
     for name, row in zip(("u_z", "u_phi", "u_theta", "u_psi"), mixer.theta, strict=True):
         mix.add_row(name, *(f"{v:.4e}" for v in np.asarray(row)))
     console.print(mix)
+
+
+@app.command()
+def validate(
+    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+) -> None:
+    """Check a scenario file and print a one-screen summary (exit 2 on any error)."""
+    from .scenario import ScenarioError, load_scenario, scenario_summary
+
+    try:
+        scn = load_scenario(scenario)
+    except ScenarioError as exc:
+        raise fail(str(exc)) from None
+    typer.echo(scenario_summary(scn))
+
+
+@app.command()
+def schema() -> None:
+    """Print the JSON Schema of scenario files (for editor completion)."""
+    from .scenario import scenario_json_schema
+
+    typer.echo(json.dumps(scenario_json_schema(), indent=2, sort_keys=True))
+
+
+@app.command()
+def run(
+    scenario: Annotated[Path, typer.Argument(help="Scenario YAML file.")],
+    out: Annotated[
+        Path | None, typer.Option(help="Results folder (default: results/<time>-<name>).")
+    ] = None,
+    samples: Annotated[int | None, typer.Option(min=1, help="Monte Carlo samples.")] = None,
+    seed: Annotated[
+        int | None, typer.Option(min=0, help="Base seed (default: the file's).")
+    ] = None,
+    executor: Annotated[
+        str, typer.Option(help="serial | process | dask (default: local processes).")
+    ] = "process",
+    workers: Annotated[int | None, typer.Option(min=1, help="Worker processes.")] = None,
+    address: Annotated[
+        str | None, typer.Option(help="Dask scheduler address (default: a LocalCluster).")
+    ] = None,
+    resume: Annotated[bool, typer.Option(help="Complete an interrupted run in --out.")] = False,
+    batch_size: Annotated[int | None, typer.Option(min=1, help="Runs per batch.")] = None,
+) -> None:
+    """Simulate every controller, case and sample of a scenario; write the results folder."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from .run import RunError, ranked_table, run_scenario
+    from .scenario import ScenarioError
+
+    if executor not in ("serial", "process", "dask"):
+        raise fail(f"--executor: must be one of serial, process, dask (got {executor!r})")
+    if address is not None and executor != "dask":
+        raise fail("--address: only with --executor dask")
+    progress = Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=False,
+    )
+    with progress:
+        bar = progress.add_task("runs", total=None)
+
+        def report(done: int, total: int) -> None:
+            progress.update(bar, completed=done, total=total)
+
+        try:
+            summary = run_scenario(
+                scenario,
+                out=out,
+                samples=samples,
+                seed=seed,
+                executor=executor,  # type: ignore[arg-type]
+                workers=workers,
+                address=address,
+                resume=resume,
+                batch_size=batch_size,
+                progress=report,
+            )
+        except (ScenarioError, RunError) as exc:
+            raise fail(str(exc)) from None
+    rd = summary.run_dir
+    console.print(
+        f"results: {rd.path}  ({summary.n_runs} runs, {summary.n_simulated} simulated, "
+        f"{summary.wall_s:.1f} s)",
+        highlight=False,
+    )
+    _print_ranked(ranked_table(rd))
+
+
+def _print_ranked(frame: Any) -> None:
+    table = Table(title="ranking by 3-D position ISE (mean over samples)")
+    for col in ("case", "rank", "controller", "pos3d ISE m^2 s", "diverged"):
+        table.add_column(col)
+    for row in frame.itertuples(index=False):
+        ise = "DIVERGED" if row.ise != row.ise else f"{row.ise:.4g}"
+        table.add_row(
+            str(row.case), str(row.rank), str(row.controller), ise, str(int(row.diverged))
+        )
+    console.print(table)
+
+
+def _resolve_run_dir(run_dir: Path | None) -> Path:
+    from .run import DEFAULT_RESULTS_ROOT, latest_run
+    from .run.results import RunDir
+
+    if run_dir is None:
+        found = latest_run()
+        if found is None:
+            raise fail(
+                f"no complete run under {DEFAULT_RESULTS_ROOT}/ (run `mfcbench run` first "
+                "or give RUN_DIR)"
+            )
+        return found
+    if not RunDir(run_dir).complete():
+        raise fail(f"{run_dir}: not a complete results folder (no manifest.json/metrics.csv)")
+    return run_dir
+
+
+@app.command()
+def report(
+    run_dir: Annotated[
+        Path | None, typer.Argument(help="Results folder (default: the latest run).")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", help="html | pdf")] = "html",
+    output: Annotated[Path | None, typer.Option("-o", "--output", help="Report file.")] = None,
+) -> None:
+    """Write a self-contained HTML or a multi-page PDF comparison report."""
+    from .report import write_html, write_pdf
+    from .run.results import RunDir
+
+    if fmt not in ("html", "pdf"):
+        raise fail(f"--format: must be html or pdf (got {fmt!r})")
+    path = _resolve_run_dir(run_dir)
+    target = output or path / f"report.{fmt}"
+    (write_html if fmt == "html" else write_pdf)(RunDir(path), target)
+    typer.echo(str(target))
+
+
+@app.command()
+def table(
+    run_dir: Annotated[Path, typer.Argument(help="Results folder.")],
+    fmt: Annotated[str, typer.Option("--format", help="md | csv | json")] = "md",
+    metrics: Annotated[
+        list[str] | None, typer.Option("--metrics", help="channel.metric, e.g. pos3d.ise")
+    ] = None,
+) -> None:
+    """A wide table: one row per case and controller, one column per metric."""
+    from .report import format_table, wide_table
+    from .run.results import RunDir
+
+    if fmt not in ("md", "csv", "json"):
+        raise fail(f"--format: must be md, csv or json (got {fmt!r})")
+    path = _resolve_run_dir(run_dir)
+    try:
+        frame = wide_table(RunDir(path), metrics or None)
+    except KeyError as exc:
+        raise fail(f"--metrics: {exc.args[0]}") from None
+    typer.echo(format_table(frame, fmt))  # type: ignore[arg-type]
+
+
+@app.command()
+def compare(
+    baseline: Annotated[Path, typer.Argument(help="Baseline results folder.")],
+    candidate: Annotated[Path, typer.Argument(help="Candidate results folder.")],
+    rtol: Annotated[float, typer.Option(min=0.0, help="Relative tolerance.")] = 0.05,
+    atol: Annotated[float, typer.Option(min=0.0, help="Absolute tolerance.")] = 1e-12,
+    fmt: Annotated[str, typer.Option("--format", help="md | json")] = "md",
+) -> None:
+    """Compare two results folders metric by metric: exit 0 (no regression), 1 (worse), 2."""
+    from .report import CompareError, compare_runs, format_comparison
+    from .run.results import RunDir
+
+    if fmt not in ("md", "json"):
+        raise fail(f"--format: must be md or json (got {fmt!r})")
+    try:
+        result = compare_runs(RunDir(baseline), RunDir(candidate), rtol=rtol, atol=atol)
+    except CompareError as exc:
+        raise fail(str(exc)) from None
+    typer.echo(format_comparison(result, fmt))  # type: ignore[arg-type]
+    raise typer.Exit(result.exit_code)

@@ -1,0 +1,31 @@
+"""Scenario files (issue 4): YAML -> validated :class:`Scenario` -> run tasks -> RunSpec.
+
+>>> from mfcbench.scenario import load_scenario, plan_tasks, build_spec
+>>> s = load_scenario("scenarios/example.yaml")            # doctest: +SKIP
+>>> specs = [build_spec(s, t) for t in plan_tasks(s)]       # doctest: +SKIP
+"""
+
+from .errors import ScenarioError
+from .loader import (
+    load_scenario,
+    loads_scenario,
+    scenario_hash,
+    scenario_json_schema,
+    scenario_summary,
+)
+from .models import Scenario
+from .plan import RunTask, build_spec, plan_tasks, task_seed
+
+__all__ = [
+    "RunTask",
+    "Scenario",
+    "ScenarioError",
+    "build_spec",
+    "load_scenario",
+    "loads_scenario",
+    "plan_tasks",
+    "scenario_hash",
+    "scenario_json_schema",
+    "scenario_summary",
+    "task_seed",
+]

@@ -1,0 +1,494 @@
+"""Scenario files: YAML text -> validated :class:`Scenario`, with one-line error messages.
+
+The YAML is read with ``yaml.safe_load`` semantics (SafeLoader), except that duplicate keys
+are refused. The node tree is kept (``yaml.compose``) so that every validation error points at
+the line and column (1-based) of the offending node: for a missing key, the mapping that lacks
+it; for an unknown key, the key itself; otherwise the value. Messages look like::
+
+    scenario.yaml:14:7 controllers[2].gains.z.kp: must be > 0 (got -1)
+    scenario.yaml:3:9 yaml: mapping values are not allowed here
+    missing.yaml: cannot read (No such file or directory)
+
+When there are several errors, the first one by position is shown, followed by
+``(and N more)``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+import re
+import textwrap
+from collections.abc import Sequence
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from ..airframe import AllocationError
+from ..control import layout as CL
+from .errors import Loc, RuleError, ScenarioError, format_path
+from .models import UNION_TAGS, BandwidthGains, DisturbancesSpec, Scenario, _Model
+
+__all__ = [
+    "load_scenario",
+    "loads_scenario",
+    "scenario_hash",
+    "scenario_json_schema",
+    "scenario_summary",
+]
+
+_ONLY_FOR = {
+    "sliding": "sliding applies to kinds smc, smc_mfc only",
+    "observer": "observer applies to kind adrc only",
+    "estimator": "estimator applies to kinds ipid, rmfc, smc_mfc only",
+}
+
+
+# --- reading -----------------------------------------------------------------------------------
+
+
+def scenario_hash(text: str) -> str:
+    """sha256 (hex) of the scenario file text (UTF-8)."""
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def load_scenario(path: str | PathLike[str]) -> Scenario:
+    """Read and validate a scenario file; raise :class:`ScenarioError` on any problem."""
+    name = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(
+            f"{name}: cannot read ({exc.strerror or exc})", filename=name, reason="cannot read"
+        ) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(
+            f"{name}: cannot read (not UTF-8 text: {exc.reason})", filename=name
+        ) from None
+    return loads_scenario(text, filename=name)
+
+
+def loads_scenario(text: str, filename: str = "<string>") -> Scenario:
+    """Validate scenario YAML text; ``filename`` only labels the messages."""
+    node, data = _parse(text, filename)
+    if node is None:
+        raise ScenarioError(
+            f"{filename}:1:1 scenario: the file is empty (expected a mapping with name, "
+            "simulation, controllers...)",
+            filename=filename,
+            line=1,
+            column=1,
+            reason="the file is empty",
+        )
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise _scenario_error(exc, node, filename) from None
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads 1e-3 and 2E5 as floats (YAML 1.2 behaviour; YAML 1.1's
+    resolver wants a dot and would leave them strings)."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _parse(text: str, filename: str) -> tuple[yaml.Node | None, Any]:
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None, None
+        _check_duplicates(node)
+        data = loader.construct_document(node)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or exc.context or "invalid YAML"
+        if exc.context and exc.problem:
+            problem = f"{exc.problem} ({exc.context})"
+        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+        raise ScenarioError(
+            f"{filename}:{line}:{col} yaml: {problem}",
+            filename=filename,
+            line=line,
+            column=col,
+            path="yaml",
+            reason=problem,
+        ) from None
+    except yaml.YAMLError as exc:  # pragma: no cover - unmarked reader errors
+        raise ScenarioError(f"{filename}: yaml: {exc}", filename=filename) from None
+    finally:
+        loader.dispose()
+    return node, data
+
+
+def _check_duplicates(node: yaml.Node) -> None:
+    """Refuse duplicate keys (safe_load would silently keep the last one)."""
+    stack = [node]
+    visited: set[int] = set()
+    while stack:
+        n = stack.pop()
+        if id(n) in visited:
+            continue
+        visited.add(id(n))
+        if isinstance(n, yaml.MappingNode):
+            first: dict[str, yaml.Node] = {}
+            for key, value in n.value:
+                if isinstance(key, yaml.ScalarNode) and key.value != "<<":
+                    if key.value in first:
+                        line = first[key.value].start_mark.line + 1
+                        raise yaml.MarkedYAMLError(
+                            problem=f"duplicate key {key.value!r} (first at line {line})",
+                            problem_mark=key.start_mark,
+                        )
+                    first[key.value] = key
+                stack.append(value)
+        elif isinstance(n, yaml.SequenceNode):
+            stack.extend(n.value)
+
+
+# --- errors: pydantic location -> YAML node, message -> plain words ---------------------------
+
+
+def _locate_node(
+    root: yaml.Node, loc: Sequence[str | int], last_is_key: bool
+) -> tuple[Loc, yaml.Node]:
+    """Walk ``loc`` down the node tree: the display path (union tags removed) and the deepest
+    node reached (the key node itself when ``last_is_key``; for a missing key, the mapping)."""
+    path: list[str | int] = []
+    node = root
+    for i, part in enumerate(loc):
+        last = i == len(loc) - 1
+        if isinstance(node, yaml.MappingNode):
+            hit = None
+            for key, value in node.value:
+                if isinstance(key, yaml.ScalarNode) and key.value == str(part):
+                    hit = (key, value)
+            if hit is not None:
+                path.append(part)
+                node = hit[0] if (last and last_is_key) else hit[1]
+                continue
+            if isinstance(part, str) and part in UNION_TAGS and not last:
+                continue
+            # missing key: report the mapping that lacks it
+            rest = [p for p in loc[i:] if not (isinstance(p, str) and p in UNION_TAGS)]
+            return (*path, *rest), node
+        if isinstance(node, yaml.SequenceNode) and isinstance(part, int):
+            path.append(part)
+            if 0 <= part < len(node.value):
+                node = node.value[part]
+                continue
+            rest = [p for p in loc[i + 1 :] if not (isinstance(p, str) and p in UNION_TAGS)]
+            return (*path, *rest), node
+        if isinstance(part, str) and part in UNION_TAGS:
+            continue
+        path.append(part)
+    return tuple(path), node
+
+
+def _show(value: Any) -> str:
+    """A short YAML-like rendering of an input value."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else str(value)
+    if isinstance(value, int | str):
+        text = repr(value)
+    elif isinstance(value, dict):
+        text = "a mapping"
+    elif isinstance(value, list):
+        text = "a list"
+    else:
+        text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _num(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _quoted_list(expected: str) -> str:
+    """ "'a', 'b' or 'c'" -> "a, b, c"."""
+    items = re.findall(r"'([^']*)'", expected)
+    return ", ".join(items) if items else expected
+
+
+def _reason(err: dict[str, Any]) -> str:
+    """pydantic error -> plain words."""
+    kind = err["type"]
+    ctx = err.get("ctx") or {}
+    value = err.get("input")
+    got = f" (got {_show(value)})"
+    simple = {
+        "missing": "required field missing",
+        "extra_forbidden": "unknown field",
+        "finite_number": "must be a finite number" + got,
+        "bool_type": "must be true or false" + got,
+        "string_type": "must be a string" + got,
+        "int_type": "must be an integer" + got,
+        "list_type": "must be a list" + got,
+        "tuple_type": "must be a list" + got,
+        "dict_type": "must be a mapping" + got,
+        "model_type": "must be a mapping" + got,
+        "model_attributes_type": "must be a mapping" + got,
+        "union_tag_not_found": "required field missing",
+    }
+    if kind in simple:
+        return simple[kind]
+    bounds = {
+        "greater_than": ("gt", ">"),
+        "greater_than_equal": ("ge", ">="),
+        "less_than": ("lt", "<"),
+        "less_than_equal": ("le", "<="),
+    }
+    if kind in bounds:
+        key, op = bounds[kind]
+        return f"must be {op} {_num(ctx.get(key))}{got}"
+    if kind == "float_type":
+        hint = ""
+        if isinstance(value, str) and re.fullmatch(r"[-+]?\d+[eE][-+]?\d+", value.strip()):
+            hint = "; YAML 1.1 needs a dot in exponent notation, e.g. 1.0e-3"
+        return f"must be a number{got[:-1]}{hint})"
+    if kind == "literal_error":
+        return f"must be one of {_quoted_list(str(ctx.get('expected', '')))}{got}"
+    if kind == "union_tag_invalid":
+        tag = _show(ctx.get("tag"))
+        return f"must be one of {_quoted_list(str(ctx.get('expected_tags', '')))} (got {tag})"
+    if kind == "too_short":
+        return (
+            f"must have at least {ctx.get('min_length')} item(s) (got {ctx.get('actual_length')})"
+        )
+    if kind == "too_long":
+        return f"must have at most {ctx.get('max_length')} item(s) (got {ctx.get('actual_length')})"
+    if kind == "string_too_short":
+        return "must not be empty"
+    if kind == "value_error":
+        return str(ctx.get("error", err["msg"]))
+    msg = str(err["msg"])
+    return msg[:1].lower() + msg[1:] + got
+
+
+def _fix_vector_lengths(errors: list[dict[str, Any]]) -> None:
+    """A 3-vector reported as too short / too long gets "must have 3 items"."""
+    for err in errors:
+        ctx = err.get("ctx") or {}
+        if err["type"] in ("too_short", "too_long") and (
+            ctx.get("min_length") == 3 or ctx.get("max_length") == 3
+        ):
+            value = err.get("input")
+            if isinstance(value, list) and len(value) != 3:
+                err["_reason"] = f"must have 3 items (got {len(value)})"
+
+
+def _expand(exc: ValidationError) -> list[tuple[Loc, str, bool]]:
+    """(pydantic location, reason, location ends with a key) for every error."""
+    errors: list[dict[str, Any]] = [dict(e) for e in exc.errors(include_url=False)]
+    _fix_vector_lengths(errors)
+    out: list[tuple[Loc, str, bool]] = []
+    for err in errors:
+        loc = tuple(err["loc"])
+        kind = err["type"]
+        error = (err.get("ctx") or {}).get("error")
+        if kind == "value_error" and isinstance(error, RuleError):
+            for sub, reason in error.items:
+                out.append(((*loc, *sub), reason, False))
+            continue
+        reason = err.get("_reason") or _reason(err)
+        if kind == "extra_forbidden" and loc and loc[-1] in _ONLY_FOR and loc[0] == "controllers":
+            reason = f"unknown field ({_ONLY_FOR[str(loc[-1])]})"
+        if kind in ("union_tag_invalid", "union_tag_not_found"):
+            field = str((err.get("ctx") or {}).get("discriminator", "'kind'")).strip("'")
+            loc = (*loc, field)
+        out.append((loc, reason, kind == "extra_forbidden"))
+    return out
+
+
+def _field_names() -> set[str]:
+    names: set[str] = set()
+    stack: list[type[_Model]] = [_Model]
+    while stack:
+        cls = stack.pop()
+        names.update(cls.model_fields)
+        stack.extend(cls.__subclasses__())
+    return names
+
+
+_FIELD_NAMES = _field_names()
+
+
+def _add_hints(entries: list[tuple[Loc, str, bool, int, int]]) -> list[tuple[Loc, str]]:
+    """Spelling hints: an unknown key close to a field name, and a missing field whose mapping
+    holds an unknown key that looks like it."""
+    unknown = {loc: (line, loc[-1]) for loc, _, is_key, line, _ in entries if is_key and loc}
+    out = []
+    for loc, reason, is_key, _, _ in entries:
+        if is_key and reason == "unknown field" and loc:
+            close = difflib.get_close_matches(str(loc[-1]), _FIELD_NAMES, n=1, cutoff=0.6)
+            if close:
+                reason += f" (did you mean {close[0]!r}?)"
+        elif reason == "required field missing" and loc:
+            for other, (line, key) in unknown.items():
+                similar = difflib.SequenceMatcher(None, str(loc[-1]), str(key)).ratio() >= 0.75
+                if other[:-1] == loc[:-1] and similar:
+                    reason += f" (is {str(key)!r} at line {line} a misspelling?)"
+                    break
+        out.append((loc, reason))
+    return out
+
+
+def _scenario_error(exc: ValidationError, root: yaml.Node, filename: str) -> ScenarioError:
+    entries = []
+    for loc, reason, is_key in _expand(exc):
+        shown, node = _locate_node(root, loc, is_key)
+        mark = node.start_mark
+        entries.append((shown, reason, is_key, mark.line + 1, mark.column + 1))
+    located = []
+    for n, ((shown, reason), entry) in enumerate(zip(_add_hints(entries), entries, strict=True)):
+        located.append((entry[3], entry[4], n, format_path(shown), reason))
+    located.sort()
+    line, col, _, path, reason = located[0]
+    more = len(located) - 1
+    text = f"{filename}:{line}:{col} {path or 'scenario'}: {reason}"
+    if more:
+        text += f" (and {more} more)"
+    text = " ".join(text.split())  # one line, whatever the messages contain
+    return ScenarioError(
+        text, filename=filename, line=line, column=col, path=path, reason=reason, more=more
+    )
+
+
+# --- summary and schema ------------------------------------------------------------------------
+
+
+def scenario_json_schema() -> dict[str, Any]:
+    """JSON schema of a scenario file (editor completion, documentation)."""
+    return Scenario.model_json_schema()
+
+
+def _compact(model: _Model, skip: Sequence[str] = ()) -> str:
+    """``kind(key=value, ...)`` with the fields given in the file."""
+    parts = []
+    for key in sorted(model.model_fields_set, key=list(type(model).model_fields).index):
+        if key in ("kind", "op", *skip):
+            continue
+        value = getattr(model, key)
+        if isinstance(value, BandwidthGains):
+            parts.append(f"{key}={value.bandwidth_rad_s:g} rad/s")
+        elif isinstance(value, _Model):
+            inner = _compact(value)
+            parts.append(f"{key}={inner}" if hasattr(value, "kind") else f"{key}=({inner})")
+        elif isinstance(value, list):
+            parts.append(f"{key}={json.dumps(value, separators=(',', ':'))}")
+        else:
+            parts.append(f"{key}={_num(value)}")
+    head = getattr(model, "kind", None) or getattr(model, "op", None) or ""
+    return f"{head}({', '.join(parts)})" if head else ", ".join(parts)
+
+
+def _disturbances(d: DisturbancesSpec) -> str:
+    if d.is_empty:
+        return "none"
+    parts = []
+    for label, items in (("wind", d.wind), ("force", d.force), ("torque", d.torque)):
+        if items:
+            parts.append(f"{label} " + " + ".join(_compact(w) for w in items))
+    if d.noise is not None:
+        parts.append(f"noise({_compact(d.noise)})")
+    if d.uncertainty is not None:
+        parts.append(f"uncertainty({_compact(d.uncertainty)})")
+    if d.fault is not None:
+        f = d.fault
+        parts.append(
+            f"fault(rotor {f.rotor} at {_num(f.effectiveness)} from t = {_num(f.time_s)} s"
+            f"{', reallocated' if f.reallocate else ''})"
+        )
+    return "; ".join(parts)
+
+
+def scenario_summary(scenario: Scenario, *, samples: int | None = None) -> str:
+    """A one-screen text summary of the scenario and of the runs it plans."""
+    s = scenario
+    lines = [f"scenario: {s.name}"]
+    if s.description:
+        lines += textwrap.wrap(s.description, 96, initial_indent="  ", subsequent_indent="  ")
+
+    def airframe_line(label: str, spec: Any) -> str:
+        try:
+            a = spec.build()
+        except (ValueError, KeyError, AllocationError):  # pragma: no cover - validated
+            return f"{label}: {spec.preset} (invalid)"
+        text = (
+            f"{label}: {spec.preset} ({spec.params_name}), {a.n_rotors} rotors, "
+            f"m = {a.mass_kg:g} kg, I = ({', '.join(f'{v:.4g}' for v in a.inertia_kgm2)}) kg m^2"
+        )
+        if spec.operations:
+            text += "; operations " + ", ".join(_compact(op) for op in spec.operations)
+        given = _compact(spec.overrides)
+        if given:
+            text += f"; overrides {given}"
+        return text
+
+    lines.append(airframe_line("airframe", s.airframe))
+    nominal = _compact(s.nominal.overrides)
+    lines.append(f"nominal: {'file airframe + ' + nominal if nominal else 'file airframe'}")
+    p = s.plant
+    effects = [k for k, v in p.effects.model_dump().items() if v]
+    lines.append(
+        f"plant: {p.model} model, inputs {p.inputs}; effects: "
+        + (", ".join(effects) if p.model == "full" and effects else "none")
+    )
+    sim = s.simulation
+    lines.append(
+        f"simulation: dt {sim.dt_s:g} s, duration {sim.duration_s:g} s ({sim.n_steps} steps), "
+        f"history every {sim.history_stride} steps"
+    )
+    lines.append(
+        f"reference: position {_compact(s.reference.position)}, yaw {_compact(s.reference.yaw)}"
+    )
+    lines.append(f"controllers ({len(s.controllers)}):")
+    for i, c in enumerate(s.controllers):
+        gains = []
+        for key in ("position", "attitude", "yaw", *CL.CHANNEL_NAMES):
+            entry = getattr(c.gains, key)
+            if isinstance(entry, BandwidthGains):
+                gains.append(f"{key} {entry.bandwidth_rad_s:g} rad/s")
+            elif entry is not None:
+                gains.append(f"{key} ({_compact(entry)})")
+        extra = ""
+        for name in ("sliding", "observer", "estimator"):
+            value = getattr(c, name, None)
+            if value is not None:
+                extra += f"; {name} {_compact(value)}"
+        lines.append(
+            f"  [{i}] {c.name}: {c.kind}, dt {c.dt_s:g} s; gains {', '.join(gains)}{extra}"
+        )
+    lines.append(f"cases ({len(s.cases)}):")
+    for i, raw in enumerate(s.cases):
+        case = s.case(i)
+        text = f"  [{i}] {case.name}: disturbances {_disturbances(case.disturbances)}"
+        if raw.plant is not None:
+            text += f"; plant {_compact(raw.plant)}"
+        if raw.airframe is not None:
+            text += "; " + airframe_line("airframe", raw.airframe)
+        lines.append(text)
+    n = s.monte_carlo.samples if samples is None else samples
+    lines.append(f"monte carlo: {n} sample(s), seed {s.seed}")
+    lines.append(
+        f"runs: {len(s.cases)} case(s) x {len(s.controllers)} controller(s) x {n} sample(s) "
+        f"= {s.n_runs(n)}"
+    )
+    return "\n".join(lines)

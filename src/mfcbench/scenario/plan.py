@@ -1,0 +1,204 @@
+"""From a validated scenario to run tasks, and from a task to the kernel's :class:`RunSpec`.
+
+Runs: every case x every controller x every Monte Carlo sample, in that nesting order.
+
+Seeds (common random numbers). Each (case, sample) gets one 32-bit seed,
+``SeedSequence(entropy=scenario.seed, spawn_key=(case_index, sample))``, THE SAME for every
+controller: all controllers of a case and sample face the same uncertainty draw, the same wind
+realization and the same sensor-noise sequence, so that their differences come from the
+controllers only (a paired comparison, with much less Monte Carlo variance). Seeds differ across
+cases and samples. :func:`build_spec` derives three independent child streams from the task's
+seed, ``SeedSequence(task.seed).spawn(3)``: parametric uncertainty, wind, and the seed of the
+kernel's sensor-noise generator.
+
+The wind is sampled once per (case, sample) on the grid of the greatest common divisor of the
+controllers' sample times, and every controller takes its own samples from it, so controllers
+with different sample times still see the same realization.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..disturbances import CompositeWind, DrydenTurbulence, SumProfile
+from ..dynamics import indices as ix
+from ..sim.batch import RunSpec
+from .models import Scenario
+
+__all__ = ["RunTask", "build_spec", "dist_times", "plan_tasks", "task_seed"]
+
+
+def _slug(name: str, limit: int = 32) -> str:
+    slug = re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-")
+    return slug[:limit].rstrip("-") or "x"
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """One run of a scenario: case and controller (names and indices), Monte Carlo sample and
+    the seed of that (case, sample)."""
+
+    case: str
+    case_index: int
+    controller: str
+    controller_index: int
+    sample: int
+    seed: int
+
+    @property
+    def run_id(self) -> str:
+        """Filesystem-safe and unique within a scenario: ``c00-nominal__k02-smc-mfc__s0003``."""
+        return (
+            f"c{self.case_index:02d}-{_slug(self.case)}__k{self.controller_index:02d}-"
+            f"{_slug(self.controller)}__s{self.sample:04d}"
+        )
+
+
+def task_seed(base_seed: int, case_index: int, sample: int) -> int:
+    """The 32-bit seed of (case, sample), shared by every controller."""
+    ss = np.random.SeedSequence(entropy=base_seed, spawn_key=(case_index, sample))
+    return int(ss.generate_state(1, dtype=np.uint32)[0])
+
+
+def plan_tasks(
+    scenario: Scenario, *, samples: int | None = None, seed: int | None = None
+) -> list[RunTask]:
+    """Every run: cases x controllers x samples (``samples``, ``seed``: override the file's)."""
+    n = scenario.monte_carlo.samples if samples is None else int(samples)
+    base = scenario.seed if seed is None else int(seed)
+    if n < 1:
+        raise ValueError(f"samples must be >= 1 (got {n})")
+    if base < 0:
+        raise ValueError(f"seed must be >= 0 (got {base})")
+    tasks = []
+    for ci, case in enumerate(scenario.cases):
+        seeds = [task_seed(base, ci, k) for k in range(n)]
+        for ki, ctrl in enumerate(scenario.controllers):
+            for k in range(n):
+                tasks.append(RunTask(case.name, ci, ctrl.name, ki, k, seeds[k]))
+    return tasks
+
+
+def dist_times(scenario: Scenario, controller_index: int) -> NDArray[np.float64]:
+    """Controller sample times k dt_c [s], k = 0..ceil(n_steps / ctrl_steps) - 1: the rows of
+    ``RunSpec.dist``."""
+    sim = scenario.simulation
+    steps = scenario.controller_steps()[controller_index]
+    k = np.arange(math.ceil(sim.n_steps / steps))
+    return np.round(k * steps * sim.dt_s, 12)
+
+
+def _check_task(scenario: Scenario, task: RunTask) -> None:
+    if not 0 <= task.case_index < len(scenario.cases):
+        raise ValueError(f"task case index {task.case_index} out of range")
+    if not 0 <= task.controller_index < len(scenario.controllers):
+        raise ValueError(f"task controller index {task.controller_index} out of range")
+    if scenario.cases[task.case_index].name != task.case:
+        raise ValueError(f"task case {task.case!r} is not case {task.case_index} of the scenario")
+    if scenario.controllers[task.controller_index].name != task.controller:
+        raise ValueError(
+            f"task controller {task.controller!r} is not controller {task.controller_index}"
+        )
+
+
+def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None) -> RunSpec:
+    """The :class:`RunSpec` of one task; deterministic given (scenario, task).
+
+    Plant: the case's airframe with the uncertainty factors (mass, inertia, b, d, arms);
+    nominal: the same airframe without uncertainty, plus ``nominal.overrides``. ``dist``
+    (K, 9): wind (Dryden driven by the airspeed |v_r - steady wind| and altitude z_r), force
+    [N, Earth frame], torque [N m, body frame] at the controller sample times. ``history``:
+    keep the time history (None: for the first ``output.history_samples`` samples only).
+    """
+    _check_task(scenario, task)
+    case = scenario.case(task.case_index)
+    ctrl = scenario.controllers[task.controller_index]
+    sim = scenario.simulation
+    dist_spec = case.disturbances
+    unc_ss, wind_ss, noise_ss = np.random.SeedSequence(task.seed).spawn(3)
+
+    factors = None
+    unc = dist_spec.uncertainty
+    if unc is not None:
+        model = unc.build()
+        if unc.mode == "sampled":
+            factors = model.sample(np.random.default_rng(unc_ss))
+        else:
+            factors = model.fixed(unc.corner)
+    plant = case.plant.build(case.airframe.build(factors=factors))
+    nominal = case.airframe.build(extra=scenario.nominal.overrides)
+    reference = scenario.reference.build()
+
+    dist = None
+    if dist_spec.wind or dist_spec.force or dist_spec.torque:
+        times = dist_times(scenario, task.controller_index)
+        dist = np.zeros((times.size, ix.ND))
+        if dist_spec.wind:
+            steps = scenario.controller_steps()
+            g = math.gcd(*steps)
+            base_k = np.arange(math.ceil(sim.n_steps / g))
+            base_t = np.round(base_k * g * sim.dt_s, 12)
+            samples = reference.sample(base_t)
+            parts = [w.build() for w in dist_spec.wind]
+            # Dryden scales with the airspeed: the reference's velocity relative to the steady
+            # part of the wind (constant, steps, gusts are deterministic: no draws)
+            steady = [w for w in parts if not isinstance(w, DrydenTurbulence)]
+            mean = np.zeros((base_t.size, 3))
+            if steady:
+                mean = CompositeWind(steady).sample(
+                    base_t, np.random.default_rng(0), airspeed_m_s=1.0, altitude_m=1.0
+                )
+            wind = CompositeWind(parts).sample(
+                base_t,
+                np.random.default_rng(wind_ss),
+                airspeed_m_s=np.linalg.norm(samples.vel - mean, axis=1),
+                altitude_m=samples.pos[:, 2],
+            )
+            pick = np.arange(times.size) * (steps[task.controller_index] // g)
+            dist[:, ix.D_WIND : ix.D_WIND + 3] = wind[pick]
+        if dist_spec.force:
+            force = SumProfile([f.build() for f in dist_spec.force]).sample(times)
+            dist[:, ix.D_FORCE : ix.D_FORCE + 3] = force
+        if dist_spec.torque:
+            torque = SumProfile([f.build() for f in dist_spec.torque]).sample(times)
+            dist[:, ix.D_TORQUE : ix.D_TORQUE + 3] = torque
+
+    noise_std = noise_bias = None
+    if dist_spec.noise is not None:
+        noise = dist_spec.noise.build()
+        noise_std, noise_bias = noise.std, noise.bias
+
+    fault_time = math.inf
+    fault_eff = None
+    reallocate = True
+    if dist_spec.fault is not None:
+        fault_time = dist_spec.fault.time_s
+        fault_eff = dist_spec.fault.effectiveness_vector(plant.airframe.n_rotors)
+        reallocate = dist_spec.fault.reallocate
+
+    if history is None:
+        history = task.sample < scenario.output.history_samples
+    return RunSpec(
+        plant=plant,
+        controller=ctrl.config(),
+        reference=reference,
+        duration_s=sim.duration_s,
+        dt_s=sim.dt_s,
+        nominal=nominal,
+        dist=dist,
+        noise_std=noise_std,
+        noise_bias=noise_bias,
+        seed=int(noise_ss.generate_state(1, dtype=np.uint32)[0]),
+        fault_time_s=fault_time,
+        fault_effectiveness=fault_eff,
+        reallocate=reallocate,
+        history_stride=sim.history_stride if history else sim.n_steps,
+        divergence_angle_rad=math.radians(sim.divergence_angle_deg),
+        divergence_position_m=sim.divergence_position_m,
+        label={"case": task.case, "controller": task.controller, "sample": str(task.sample)},
+    )
