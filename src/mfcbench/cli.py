@@ -162,12 +162,16 @@ def run(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from .run import RunError, ranked_table, run_scenario
-    from .scenario import ScenarioError
+    from .scenario import ScenarioError, load_scenario
 
     if executor not in ("serial", "process", "dask"):
         raise fail(f"--executor: must be one of serial, process, dask (got {executor!r})")
     if address is not None and executor != "dask":
         raise fail("--address: only with --executor dask")
+    try:
+        load_scenario(scenario)  # errors before any output, progress bar included
+    except ScenarioError as exc:
+        raise fail(str(exc)) from None
     progress = Progress(
         "[progress.description]{task.description}",
         BarColumn(),

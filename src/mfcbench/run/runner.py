@@ -43,6 +43,8 @@ from .results import (
 
 DEFAULT_RESULTS_ROOT = Path("results")
 STATE_FILE = "run-state.json"
+#: Pause after each finished batch (seconds): lets the kill-and-resume test stop a run midway.
+THROTTLE_S = float(os.environ.get("MFCBENCH_BATCH_DELAY_S", "0") or 0)
 
 __all__ = ["DEFAULT_RESULTS_ROOT", "RunError", "RunSummary", "latest_run", "run_scenario"]
 
@@ -198,6 +200,8 @@ def run_scenario(
             finished += 1
         if progress:
             progress(finished, len(tasks))
+        if THROTTLE_S:
+            time.sleep(THROTTLE_S)
 
     try:
         run_batches(
@@ -266,9 +270,7 @@ def run_scenario(
     }
     write_json(out_dir / "manifest.json", manifest)
     (out_dir / STATE_FILE).unlink(missing_ok=True)
-    return RunSummary(
-        RunDir(out_dir), len(tasks), len(todo), wall_s, simulate_s
-    )
+    return RunSummary(RunDir(out_dir), len(tasks), len(todo), wall_s, simulate_s)
 
 
 def ranked_table(run_dir: RunDir, metric: str = "ise", channel: str = "pos3d") -> pd.DataFrame:

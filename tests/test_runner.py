@@ -1,0 +1,159 @@
+"""The runner, its executors and results folder, and the CLI contracts (issue 4)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mfcbench.run import RunDir, RunError, run_scenario
+from mfcbench.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+MC = ROOT / "tests" / "data" / "mc.yaml"
+CASES = sorted((ROOT / "tests" / "scenario_cases").glob("*.yaml"))
+SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml"))
+
+
+def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "mfcbench", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd or ROOT,
+        timeout=600,
+    )
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("serial") / "run"
+    run_scenario(MC, out=out, executor="serial")
+    return out
+
+
+def test_results_folder_layout(serial_run: Path) -> None:
+    rd = RunDir(serial_run)
+    man = rd.manifest
+    assert man["schema_version"] == 1
+    assert man["scenario"]["text"] == MC.read_text()
+    assert len(man["scenario"]["sha256"]) == 64
+    assert {"numpy", "numba", "python"} <= set(man["packages"])
+    assert len(man["runs"]) == 16
+    m = rd.metrics
+    assert list(m.columns) == ["case", "controller", "sample", "channel", "metric", "value"]
+    assert set(m["sample"]) == set(range(8))
+    # histories only for the first output.history_samples samples
+    stored = {r["run_id"] for r in man["runs"] if r["history"]}
+    assert len(stored) == 2 * 2
+    h = rd.history(sorted(stored)[0])
+    assert {"t", "x", "x_ref", "u_z", "omega_4"} <= set(h.columns)
+    assert not list(serial_run.glob("**/*.tmp"))
+    assert not (serial_run / "run-state.json").exists()
+
+
+def test_samples_differ_and_controllers_share_the_disturbance(serial_run: Path) -> None:
+    m = RunDir(serial_run).metrics
+    ise = m[(m.channel == "pos3d") & (m.metric == "ise")]
+    pid = ise[ise.controller == "PID"]["value"].to_numpy()
+    assert np.unique(pid).size == 8  # every sample its own wind, noise and uncertainty
+    seeds = pd.DataFrame(RunDir(serial_run).manifest["runs"]).groupby("sample")["seed"].nunique()
+    assert (seeds == 1).all()  # common random numbers across controllers
+
+
+@pytest.mark.parametrize("executor", ["process", "dask"])
+def test_executors_give_identical_metrics(serial_run: Path, tmp_path: Path, executor: str) -> None:
+    """The Dask case starts a real distributed.LocalCluster with 2 worker processes."""
+    out = tmp_path / executor
+    run_scenario(MC, out=out, executor=executor, workers=2, batch_size=3)  # type: ignore[arg-type]
+    assert (out / "metrics.csv").read_bytes() == (serial_run / "metrics.csv").read_bytes()
+    assert RunDir(out).manifest["executor"] == executor
+
+
+def test_kill_and_resume_equals_uninterrupted(serial_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "mfcbench",
+            "run",
+            str(MC),
+            "--out",
+            str(out),
+            "--executor",
+            "serial",
+            "--batch-size",
+            "1",
+        ],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env={**os.environ, "MFCBENCH_BATCH_DELAY_S": "0.3"},
+    )
+    deadline = time.time() + 300
+    while time.time() < deadline and len(list((out / "parts").glob("*.json"))) < 3:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    parts = len(list((out / "parts").glob("*.json")))
+    assert 3 <= parts < 16, parts
+    assert not (out / "manifest.json").exists()
+    done = cli("run", str(MC), "--out", str(out), "--executor", "serial", "--resume")
+    assert done.returncode == 0, done.stderr
+    assert (out / "metrics.csv").read_bytes() == (serial_run / "metrics.csv").read_bytes()
+    assert RunDir(out).manifest["timings"]["resumed"] is True
+
+
+def test_resume_refuses_another_scenario(serial_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "other"
+    out.mkdir()
+    (out / "run-state.json").write_text(json.dumps({"scenario_sha256": "0" * 64}))
+    with pytest.raises(RunError, match="another scenario"):
+        run_scenario(MC, out=out, executor="serial", resume=True)
+    with pytest.raises(RunError, match="not empty"):
+        run_scenario(MC, out=serial_run, executor="serial")
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.stem for c in CASES])
+def test_malformed_scenarios_exit_2_with_one_line(case: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    res = cli("run", str(case), "--out", str(out), "--executor", "serial")
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert "Traceback" not in res.stderr + res.stdout
+    assert lines[0].startswith(f"error: {case}:")
+    expected = case.read_text().splitlines()[0].removeprefix("# expect: ")
+    assert expected.split(" ")[0] in lines[0]  # line:col
+    assert not out.exists()
+
+
+def test_validate_and_schema_commands() -> None:
+    res = cli("validate", str(MC))
+    assert (
+        res.returncode == 0 and "runs: 1 case(s) x 2 controller(s) x 8 sample(s) = 16" in res.stdout
+    )
+    res = cli("validate", "no/such/file.yaml")
+    assert res.returncode == 2 and "cannot read" in res.stderr and "Traceback" not in res.stderr
+    schema = json.loads(cli("schema").stdout)
+    assert "controllers" in schema["properties"]
+
+
+@pytest.mark.parametrize("scenario", SHIPPED, ids=[s.stem for s in SHIPPED])
+def test_every_shipped_scenario_validates_and_runs(scenario: Path, tmp_path: Path) -> None:
+    """Each shipped study, one sample per case (the Monte Carlo size is the file's business)."""
+    load_scenario(scenario)
+    summary = run_scenario(scenario, out=tmp_path / "r", executor="process", samples=1)
+    m = summary.run_dir.metrics
+    assert summary.n_runs > 0 and len(m) > 0
+    runs = pd.DataFrame(summary.run_dir.manifest["runs"])
+    assert len(runs) == summary.n_runs
