@@ -129,21 +129,24 @@ def test_adrc_observer_estimates_the_total_disturbance() -> None:
     assert col(res.history, "fhat_z")[after].mean() == pytest.approx(-9.81, rel=0.01)
 
 
-def test_algebraic_estimator_weights_recover_f() -> None:
-    """Fliess-Join window on y = c s^2 / 2 + a s + y0 (F = c, u = 0): Simpson reproduces c."""
+def test_algebraic_estimator_is_exact_for_held_inputs() -> None:
+    """Fliess-Join window on a double integrator y'' = F + v with v held between samples (the
+    controller's ZOH): the estimate equals F to rounding, whatever the input sequence."""
     dt, n = 0.005, 21
     w = algebraic_weights(n, dt)
-    s = np.arange(n) * dt
-    for c in (-9.81, 0.3, 4.0):
-        y = 0.5 * c * s**2 + 0.7 * s + 2.0
-        assert w[0] @ y == pytest.approx(c, rel=1e-9)
-        # with an input term: y'' = F + v, v constant: the estimate subtracts v
-        y2 = 0.5 * (c + 1.5) * s**2
-        assert w[0] @ y2 - w[1] @ np.full(n, 1.5) == pytest.approx(c, rel=1e-9)
+    rng = np.random.default_rng(3)
+    for f in (-9.81, 0.3, 4.0):
+        v = rng.normal(size=60) * 3.0
+        rate = np.concatenate([[0.7], 0.7 + np.cumsum(dt * (f + v[:-1]))])  # y' at the samples
+        k = 50
+        window_rate = rate[k - n + 1 : k + 1]
+        window_v = v[k - n : k]  # slot j: input held over [s_{j-1}, s_j]
+        assert w[0] @ window_rate - w[1] @ window_v == pytest.approx(f, rel=1e-9)
+    assert w[1].sum() == pytest.approx(1.0)
 
 
 def test_algebraic_estimator_in_closed_loop() -> None:
-    cfg = replace(controller("smc_mfc"), differentiator="algebraic", window=5)
+    cfg = replace(controller("smc_mfc"), differentiator="algebraic", window=21)
     (res,) = simulate_runs([RunSpec(SIMPLIFIED, cfg, STEP, duration_s=12.0, dt_s=1e-3)])
     assert res.metrics[M_DIVERGED] == 0
     assert res.metrics[E_POS * N_TRACK + M_FINAL] < 5e-3
@@ -189,3 +192,18 @@ def test_bad_gains_are_refused_with_channel_and_rule(kind: str, gains: dict, mes
 def test_controller_period_must_be_a_multiple_of_the_step() -> None:
     with pytest.raises(ControllerConfigError, match="multiple of the simulation step"):
         replace(controller("pid"), dt_s=0.0025).validate(1e-3 * 2)
+
+
+@pytest.mark.parametrize("window", [5, 21])
+def test_algebraic_estimator_with_turning_heading_on_the_full_model(window: int) -> None:
+    """Regression: the x-y estimates must use the virtual input that acted (eq. 20 at the
+    measured attitude, trapezoid over the sample); with the start value only, the outer loop
+    diverged as soon as the heading turned."""
+    from mfcbench.references import Helix, YawRate
+
+    ref = Trajectory3D(Helix((-2.0, 0.0, 1.0), 2.0, 12.0, 0.1, ramp_time=4.0), YawRate(0.17))
+    cfg = replace(controller("ipid"), differentiator="algebraic", window=window)
+    plant = Plant(make_airframe("X4", "f450"), effects=Effects())
+    (res,) = simulate_runs([RunSpec(plant, cfg, ref, duration_s=20.0, dt_s=1e-3)])
+    assert res.metrics[M_DIVERGED] == 0
+    assert res.metrics[E_POS * N_TRACK + M_FINAL] < 0.01

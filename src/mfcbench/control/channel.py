@@ -63,16 +63,13 @@ def sat(v):
 
 
 @kernel
-def algebraic_estimate(ch, wy, wv, buf_y, buf_v, nbuf):
-    """Fliess-Join windowed estimate of F in y'' = F + v over the last nbuf samples:
-
-    F_hat = (60/T^5) int_0^T (T^2 - 6 T s + 6 s^2) y ds - (30/T^5) int_0^T s^2 (T - s)^2 v ds,
-
-    the integrals by Simpson's rule (weights wy, wv precomputed with the window; model-notes).
-    It is the window average of F: a delay of about T/2."""
+def algebraic_estimate(ch, wy, wv, buf_yd, buf_v, nbuf):
+    """Fliess-Join windowed estimate of F in y'' = F + v over the last nbuf samples of the
+    measured rate y' and of the held input v (weights from control.config.algebraic_weights):
+    the window average of F, a delay of about T/2."""
     f = 0.0
     for j in range(nbuf):
-        f += wy[j] * buf_y[ch, j] - wv[j] * buf_v[ch, j]
+        f += wy[j] * buf_yd[ch, j] - wv[j] * buf_v[ch, j]
     return f
 
 

@@ -155,22 +155,34 @@ def eso_matrices(omega_o: float, dt: float) -> NDArray[np.float64]:
 
 
 def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
-    """(2, window) Simpson weights of the Fliess-Join estimate over T = (window - 1) dt:
-    row 0 multiplies y, row 1 the input term v = beta u (model-notes, eq. for F_hat), oldest
-    sample first."""
-    s = np.arange(window) * dt
-    big_t = (window - 1) * dt
-    simpson = np.ones(window)
-    simpson[1:-1:2] = 4.0
-    simpson[2:-1:2] = 2.0
-    simpson *= dt / 3.0
-    wy = 60.0 / big_t**5 * (big_t**2 - 6 * big_t * s + 6 * s**2) * simpson
-    wv = 30.0 / big_t**5 * s**2 * (big_t - s) ** 2 * simpson
-    # Simpson is exact for the y-kernel on 1 and s (degree <= 3) but not on s^2 / 2 or on the
-    # degree-4 input kernel: normalise both so that the discrete rule is exact for constant F
-    # and constant input (sum wv = 1, sum wy s^2/2 = 1); 1.6 % bias at 5 samples otherwise.
-    wy /= wy @ (0.5 * s**2)
-    wv /= wv.sum()
+    """(2, window) weights of the Fliess-Join estimate over T = (window - 1) dt, oldest first.
+
+    The estimate of y'' = F + v (model-notes) is integrated by parts once, with K1 = s (T - s)
+    (T - 2 s), K1(0) = K1(T) = 0:
+
+        F_hat = -(60/T^5) int_0^T K1(s) y'(s) ds - (30/T^5) int_0^T s^2 (T - s)^2 v(s) ds,
+
+    so it uses the measured rate y'. Under a held input y' is linear between samples: row 0
+    integrates K1 against that piecewise-linear y' exactly (3-point Gauss-Legendre per interval,
+    exact to degree 5), row 1 integrates the input kernel exactly over each interval, slot j
+    holding the input applied over [s_{j-1}, s_j]. Simpson's rule on y instead is not exact
+    for held inputs and its error, proportional to the input steps, destabilises the loop."""
+    h = dt
+    big_t = (window - 1) * h
+    c5 = 60.0 / big_t**5
+    gauss_x, gauss_w = np.polynomial.legendre.leggauss(3)
+    wy = np.zeros(window)
+    for j in range(window - 1):
+        nodes = j * h + 0.5 * h * (gauss_x + 1.0)
+        k1 = nodes * (big_t - nodes) * (big_t - 2.0 * nodes)
+        frac = (nodes - j * h) / h  # hat functions of the samples j and j + 1
+        wq = 0.5 * h * gauss_w
+        wy[j] -= c5 * np.sum(wq * k1 * (1.0 - frac))
+        wy[j + 1] -= c5 * np.sum(wq * k1 * frac)
+    s = np.arange(window) * h
+    anti = big_t**2 * s**3 / 3 - big_t * s**4 / 2 + s**5 / 5  # int_0^s r^2 (T - r)^2 dr
+    wv = np.zeros(window)
+    wv[1:] = 30.0 / big_t**5 * np.diff(anti)
     return np.stack([wy, wv])
 
 

@@ -68,4 +68,5 @@ S_REF_D = 13  # filtered reference rate
 S_REF_DD = 14  # filtered reference acceleration
 S_FD_FILT = 15  # low-pass filtered F_hat_delta
 S_STARTED = 16  # 0 before the first sample
-NCS = 17
+S_U_MEAS = 17  # x, y: virtual input of the measured attitude at the last sample
+NCS = 18

@@ -282,4 +282,7 @@ def ranked_table(run_dir: RunDir, metric: str = "ise", channel: str = "pos3d") -
     diverged = div.groupby(["case", "controller"], sort=False)["value"].sum().rename("diverged")
     out = pd.concat([table, diverged], axis=1).reset_index()
     out["rank"] = out.groupby("case")[metric].rank(method="min", na_option="bottom").astype(int)
-    return out.sort_values(["case", "rank"], kind="stable").reset_index(drop=True)
+    order = {c: i for i, c in enumerate(run_dir.manifest["cases"])}
+    out["_case"] = out["case"].map(order)
+    out = out.sort_values(["_case", "rank"], kind="stable").drop(columns="_case")
+    return out.reset_index(drop=True)

@@ -1304,7 +1304,8 @@ class UncertaintySpec(_Model):
     1 + r z on mass, inertia (3 axes drawn independently), b, d and every arm length.
 
     mode "sampled": z drawn per Monte Carlo sample (``distribution``: uniform on [-1, 1] or
-    normal clipped to +-3); mode "fixed": z = ``corner`` for every factor (+1: all at +r).
+    normal clipped to +-3); mode "fixed": z = ``corner`` for every factor (+1: all at +r), or
+    per factor, e.g. {mass: 1, thrust_coeff: -1} (heavier, weaker propellers).
     """
 
     mass_rel: NonNeg = Field(default=0.0, description="relative uncertainty of m [-]")
@@ -1316,7 +1317,18 @@ class UncertaintySpec(_Model):
         default="sampled", description="random or fixed corner"
     )
     distribution: Literal["uniform", "normal"] = Field(default="uniform", description="draw of z")
-    corner: float = Field(default=1.0, description="z of every factor in fixed mode [-]")
+    corner: (
+        float
+        | dict[
+            Literal[
+                "mass", "inertia_x", "inertia_y", "inertia_z", "thrust_coeff", "drag_coeff", "arm"
+            ],
+            float,
+        ]
+    ) = Field(
+        default=1.0,
+        description="z of every factor in fixed mode, or z per factor (missing: 0, nominal) [-]",
+    )
 
     def build(self) -> ParametricUncertainty:
         return ParametricUncertainty(
@@ -1328,12 +1340,18 @@ class UncertaintySpec(_Model):
             distribution=self.distribution,
         )
 
+    def corner_z(self) -> float | dict[str, float]:
+        """``corner`` as ParametricUncertainty.fixed takes it."""
+        if isinstance(self.corner, dict):
+            return {str(k): float(v) for k, v in self.corner.items()}
+        return float(self.corner)
+
     @model_validator(mode="after")
     def _check(self) -> UncertaintySpec:
         try:
             unc = self.build()
             if self.mode == "fixed":
-                unc.fixed(self.corner)
+                unc.fixed(self.corner_z())
         except ValueError as exc:
             raise RuleError.at((), str(exc)) from None
         return self

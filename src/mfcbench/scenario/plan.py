@@ -129,7 +129,7 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         if unc.mode == "sampled":
             factors = model.sample(np.random.default_rng(unc_ss))
         else:
-            factors = model.fixed(unc.corner)
+            factors = model.fixed(unc.corner_z())
     plant = case.plant.build(case.airframe.build(factors=factors))
     nominal = case.airframe.build(extra=scenario.nominal.overrides)
     reference = scenario.reference.build()

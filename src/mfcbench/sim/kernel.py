@@ -53,6 +53,7 @@ from ..control.layout import (
     S_REF_DD,
     S_REF_PREV,
     S_SLIDE,
+    S_U_MEAS,
     S_U_PREV,
     S_YD_PREV,
     S_Z1,
@@ -310,21 +311,39 @@ def run_batch(
                     acc_th = (b2 - a2) / eps
                     acc_psi = (b3 - a3) / eps
                 rk = step
+                # ---- virtual inputs that acted over the last interval --------------------------
+                # eq. (20) at the measured attitude, trapezoid of its start and end values: the
+                # estimates F_hat must not absorb the lag of the attitude loop (it would close a
+                # fast loop through it and destabilise x, y)
+                sph = math.sin(meas[6])
+                cph = math.cos(meas[6])
+                sth = math.sin(meas[7])
+                sps = math.sin(meas[8])
+                cps = math.cos(meas[8])
+                ux_now = cps * sth * cph + sps * sph
+                uy_now = sps * sth * cph - cps * sph
+                if j == 0:
+                    cs[CH_X, S_U_MEAS] = ux_now
+                    cs[CH_Y, S_U_MEAS] = uy_now
+                cs[CH_X, S_U_PREV] = 0.5 * (cs[CH_X, S_U_MEAS] + ux_now)
+                cs[CH_Y, S_U_PREV] = 0.5 * (cs[CH_Y, S_U_MEAS] + uy_now)
+                cs[CH_X, S_U_MEAS] = ux_now
+                cs[CH_Y, S_U_MEAS] = uy_now
                 # ---- algebraic estimator windows ------------------------------------------
                 ys = (meas[0], meas[1], meas[2], meas[6], meas[7], meas[8])
+                yds = (meas[3], meas[4], meas[5], dphi, dth, dpsi)
                 for ch in range(6):
                     v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
-                    push(buf_y, ch, buf_count, ys[ch], nw_run)
+                    push(buf_y, ch, buf_count, yds[ch], nw_run)
                     push(buf_v, ch, buf_count, v, nw_run)
                     push(buf_vd, ch, buf_count, v + cs[ch, S_FBAR_PREV], nw_run)
                 buf_count += 1
                 if j == 0:
                     # observers start on the first measurement (no start-up transient)
-                    rates0 = (meas[3], meas[4], meas[5], dphi, dth, dpsi)
                     for ch in range(6):
                         cs[ch, S_Z1] = ys[ch]
-                        cs[ch, S_Z2] = rates0[ch]
-                        cs[ch, S_YD_PREV] = rates0[ch]
+                        cs[ch, S_Z2] = yds[ch]
+                        cs[ch, S_YD_PREV] = yds[ch]
                 ready = algebraic and buf_count >= nw_run
                 nbuf = min(buf_count, nw_run)
 
@@ -357,16 +376,6 @@ def run_batch(
                 saturated = uz_c != uz
                 cs[CH_Z, S_U_PREV] = uz_c
                 # ---- x, y channels (virtual inputs, eq. 20) ----------------------------
-                # the virtual inputs that acted over the last interval are those of the
-                # measured attitude, eq. (20): the estimate F_hat must not absorb the lag of the
-                # attitude loop (it would close a fast loop through it and destabilise x, y)
-                sph = math.sin(meas[6])
-                cph = math.cos(meas[6])
-                sth = math.sin(meas[7])
-                sps = math.sin(meas[8])
-                cps = math.cos(meas[8])
-                cs[CH_X, S_U_PREV] = cps * sth * cph + sps * sph
-                cs[CH_Y, S_U_PREV] = sps * sth * cph - cps * sph
                 beta_xy = uz_c / m_nom
                 if ready:
                     est[1] = algebraic_estimate(CH_X, alg_w[b, 0], alg_w[b, 1], buf_y, buf_v, nbuf)

@@ -1,0 +1,93 @@
+# The default study (`make run`): the paper's method on a low-cost quadrotor.
+#
+# Controllers are designed on the simplified model (eq. 19) and flown first on it, then on the
+# complete model of eqs. (1)-(10) with every effect on (hub forces and moment, gyroscopic and
+# flapping moments, frame drag, first-order motors). 3-D navigation along a climbing helix
+# while the heading turns. One case per disturbance type of the paper, then all combined.
+#
+# Fair tuning (docs/tuning.md), the same rule for every controller:
+#   - PID polynomial s^3 + K_D s^2 + K_P s + K_I with a triple pole at -w per channel group:
+#     position w = 2 rad/s, attitude 12 rad/s (6x faster), yaw 6 rad/s;
+#   - one controller period dt = 5 ms for all (it is also the MFC estimation delay);
+#   - MFC estimators: the algebraic (Fliess-Join) window of 21 samples (T = 0.1 s);
+#   - sliding gains K_s = 10 % of the channel's control authority (F450: g, 160 rad/s^2,
+#     8.5 rad/s^2) and boundary layer Phi = K_s / w (layer slope = the channel bandwidth);
+#   - ADRC: same bandwidths (double pole), observer at 10 x (position), 6.7 x (attitude and
+#     yaw) the bandwidth.
+name: "F450 quadrotor: helix with yaw, simplified then complete model"
+description: >
+  DJI F450 parameters (bobzwik/Quadcopter_SimCon), X4 layout. Helix of radius 2 m, period 12 s,
+  climbing at 0.1 m/s, heading turning at 10 deg/s, 30 s. Cases: the simplified model nominal
+  and with parametric uncertainty; then the complete model nominal, with parametric
+  uncertainty, wind (constant 3 m/s, a 1-cosine gust, moderate Dryden turbulence), sensor
+  noise, and everything combined.
+seed: 2018
+
+airframe: {preset: X4, params: f450}
+plant: {model: full}
+simulation: {dt_s: 0.001, duration_s: 30.0, history_stride: 20}
+
+reference:
+  position: {kind: helix, center_m: [-2.0, 0.0, 1.0], radius_m: 2.0, period_s: 12.0,
+             climb_rate_m_s: 0.1, ramp_time_s: 4.0}
+  yaw: {kind: rate, rate_deg_s: 10.0, ramp_time_s: 2.0}
+
+x-gains: &gains
+  position: {bandwidth_rad_s: 2.0}
+  attitude: {bandwidth_rad_s: 12.0}
+  yaw: {bandwidth_rad_s: 6.0}
+x-sliding: &sliding
+  ks: {position: 1.0, attitude: 16.0, yaw: 0.85}
+  boundary_layer: {position: 0.5, attitude: 1.33, yaw: 0.14}
+x-estimator: &estimator {kind: algebraic, window: 21}
+
+controllers:
+  - {name: PID, kind: pid, dt_s: 0.005, gains: *gains}
+  - {name: iPID, kind: ipid, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: R-MFC, kind: rmfc, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: SMC, kind: smc, dt_s: 0.005, gains: *gains, sliding: *sliding}
+  - {name: SMC-MFC, kind: smc_mfc, dt_s: 0.005, gains: *gains, sliding: *sliding,
+     estimator: *estimator}
+  - name: ADRC
+    kind: adrc
+    dt_s: 0.005
+    gains: *gains
+    observer: {bandwidth_rad_s: {position: 20.0, attitude: 80.0, yaw: 40.0}}
+
+x-uncertainty: &uncertainty
+  # heavier, more inertia, weaker propellers than the controllers believe
+  mass_rel: 0.2
+  inertia_rel: 0.2
+  thrust_coeff_rel: 0.1
+  drag_coeff_rel: 0.1
+  mode: fixed
+  corner: {mass: 1.0, inertia_x: 1.0, inertia_y: 1.0, inertia_z: 1.0, thrust_coeff: -1.0,
+           drag_coeff: 1.0}
+x-wind: &wind
+  - {kind: constant, velocity_m_s: [3.0, 0.0, 0.0]}
+  - {kind: gust, start_s: 15.0, length_s: 2.0, amplitude_m_s: [0.0, 3.0, 0.0]}
+  - {kind: dryden, intensity: moderate}
+x-noise: &noise
+  position_std_m: 0.01
+  velocity_std_m_s: 0.02
+  angle_std_rad: 0.002
+  rate_std_rad_s: 0.005
+
+cases:
+  - name: simplified nominal
+    plant: {model: simplified}
+  - name: simplified uncertainty
+    plant: {model: simplified}
+    disturbances: {uncertainty: *uncertainty}
+  - name: full nominal
+  - name: full uncertainty
+    disturbances: {uncertainty: *uncertainty}
+  - name: full wind
+    disturbances: {wind: *wind}
+  - name: full noise
+    disturbances: {noise: *noise}
+  - name: full combined
+    disturbances: {uncertainty: *uncertainty, wind: *wind, noise: *noise}
+
+monte_carlo: {samples: 1}
+output: {history_samples: 1}

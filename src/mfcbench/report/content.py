@@ -1,0 +1,196 @@
+"""Report content shared by the HTML and PDF writers: summary facts and the metrics tables."""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .data import ReportData, fmt_num
+from .tables import SUMMARY_COLUMNS, summary_table
+
+__all__ = [
+    "MetricTable",
+    "case_facts",
+    "disturbances",
+    "metric_table",
+    "scenario_facts",
+    "summary_lines",
+    "text_pages",
+    "version_facts",
+]
+
+LINES_PER_PAGE = 52
+LINE_WIDTH = 120
+_DISTURBANCE_WORDS = ("disturb", "wind", "gust", "noise", "uncertain", "fault", "turbulen")
+
+
+@dataclass
+class MetricTable:
+    """One case's metrics table as text cells, with the best (lowest) and diverged cells."""
+
+    case: str
+    header: list[str]
+    rows: list[list[str]]
+    best: set[tuple[int, int]] = field(default_factory=set)
+    diverged: set[tuple[int, int]] = field(default_factory=set)
+
+
+def metric_table(data: ReportData, case: str) -> MetricTable:
+    """Rows = controllers; every metric column is a cost, its lowest value marked best."""
+    frame = summary_table(data)
+    frame = frame[frame["case"] == case].reset_index(drop=True)
+    header = ["controller", *[label for _, label in SUMMARY_COLUMNS], "diverged"]
+    table = MetricTable(case, header, [])
+    for j, (col, _) in enumerate(SUMMARY_COLUMNS, start=1):
+        vals = frame[col].to_numpy(dtype=float)
+        finite = vals[~np.isnan(vals)]
+        if finite.size and len(frame) > 1:
+            low = float(finite.min())
+            table.best |= {(i, j) for i, v in enumerate(vals) if v == low}
+    for i, rec in enumerate(frame.to_dict(orient="records")):
+        ctrl = str(rec["controller"])
+        note = data.diverged_note(case, ctrl)
+        all_div = int(rec["diverged"]) == int(rec["samples"]) and int(rec["samples"]) > 0
+        row = [ctrl]
+        for j, (col, _) in enumerate(SUMMARY_COLUMNS, start=1):
+            v = float(rec[col])
+            if math.isnan(v) and all_div:
+                row.append("DIVERGED")
+                table.diverged.add((i, j))
+            else:
+                row.append(fmt_num(v))
+        row.append(note or "no")
+        if note:
+            table.diverged.add((i, len(header) - 1))
+        table.rows.append(row)
+    return table
+
+
+def scenario_facts(data: ReportData) -> list[tuple[str, str]]:
+    """(label, value) pairs of the scenario and of the run (from the manifest only)."""
+    m, s = data.manifest, data.scenario
+    runs = data.runs
+    n_div = int(runs["diverged"].sum()) if len(runs) else 0
+    ctrls = ", ".join(
+        f"{c.get('name')} ({c.get('kind', '?')}, dt {c.get('dt_s', '?')} s)"
+        for c in m.get("controllers", [])
+    )
+    return [
+        ("scenario", str(s.get("name", ""))),
+        ("file", str(s.get("file", ""))),
+        ("sha256", str(s.get("sha256", ""))),
+        ("created (UTC)", str(m.get("created_utc", ""))),
+        ("seed", str(m.get("seed", ""))),
+        ("samples", str(data.samples)),
+        ("cases", ", ".join(data.cases)),
+        ("controllers", ctrls),
+        ("runs", f"{len(runs)} ({n_div} diverged)"),
+    ]
+
+
+def case_facts(data: ReportData, case: str) -> list[tuple[str, str]]:
+    """(label, value) pairs of one case: airframe, plant model and effects, timing, fault."""
+    info = data.case_info(case)
+    rotors = info.get("rotors", [])
+    effects = info.get("effects", [])
+    fault = info.get("fault_time_s")
+    return [
+        ("airframe", f"{info.get('airframe', '?')} ({len(rotors)} rotors)"),
+        ("mass", f"{fmt_num(info.get('mass_kg'))} kg"),
+        ("plant model", str(info.get("model", "?"))),
+        ("effects", ", ".join(str(e) for e in effects) if effects else "none"),
+        ("time step", f"{fmt_num(info.get('dt_s'))} s"),
+        ("duration", f"{fmt_num(info.get('duration_s'))} s"),
+        ("rotor fault", "none" if fault is None else f"at {fmt_num(fault)} s"),
+    ]
+
+
+def version_facts(data: ReportData) -> list[tuple[str, str]]:
+    m = data.manifest
+    pk = m.get("packages", {})
+    host = m.get("host", {})
+    timings = m.get("timings", {})
+    return [
+        ("mfcbench", str(m.get("mfcbench_version", "?"))),
+        ("schema", str(m.get("schema_version", "?"))),
+        ("packages", ", ".join(f"{k} {v}" for k, v in sorted(pk.items()))),
+        ("executor", f"{m.get('executor', '?')} ({m.get('workers', '?')} workers)"),
+        ("host", ", ".join(str(host[k]) for k in sorted(host))),
+        ("timings", ", ".join(f"{k} {v}" for k, v in sorted(timings.items()))),
+    ]
+
+
+def _find(node: Any, depth: int = 0) -> list[tuple[str, Any]]:
+    found: list[tuple[str, Any]] = []
+    if depth > 4:
+        return found
+    if isinstance(node, dict):
+        for k, v in node.items():
+            if any(w in str(k).lower() for w in _DISTURBANCE_WORDS):
+                found.append((str(k), v))
+            else:
+                found += [
+                    (f"{k}{'' if kk.startswith('[') else '.'}{kk}", vv)
+                    for kk, vv in _find(v, depth + 1)
+                ]
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            found += [
+                (f"[{i}]{'' if kk.startswith('[') else '.'}{kk}", vv)
+                for kk, vv in _find(v, depth + 1)
+            ]
+    return found
+
+
+def disturbances(data: ReportData) -> str:
+    """The disturbance entries of the scenario text (YAML), or "" when none can be found."""
+    try:
+        tree = yaml.safe_load(str(data.scenario.get("text", "")))
+    except yaml.YAMLError:
+        return ""
+    found = _find(tree)
+    if not found:
+        return ""
+    return yaml.safe_dump(
+        dict(found), sort_keys=False, default_flow_style=False, allow_unicode=True
+    ).rstrip()
+
+
+def _wrap(lines: list[str]) -> list[str]:
+    out: list[str] = []
+    for line in lines:
+        line = line.expandtabs(4).rstrip()
+        out += textwrap.wrap(
+            line,
+            LINE_WIDTH,
+            subsequent_indent="    ",
+            drop_whitespace=False,
+            replace_whitespace=False,
+        ) or [""]
+    return out
+
+
+def summary_lines(data: ReportData) -> list[str]:
+    """The text of the PDF's summary pages (scenario, cases, versions, scenario file)."""
+    lines = [f"{k:>14}: {v}" for k, v in scenario_facts(data)]
+    for case in data.cases:
+        lines += ["", f"case {case}"]
+        lines += [f"{k:>14}: {v}" for k, v in case_facts(data, case)]
+    dist = disturbances(data)
+    if dist:
+        lines += ["", "disturbances (from the scenario file):", *dist.splitlines()]
+    lines += ["", "versions"]
+    lines += [f"{k:>14}: {v}" for k, v in version_facts(data)]
+    lines += ["", f"scenario file {data.scenario.get('file', '')}:", ""]
+    lines += str(data.scenario.get("text", "")).splitlines()
+    return _wrap(lines)
+
+
+def text_pages(data: ReportData) -> list[list[str]]:
+    lines = summary_lines(data)
+    return [lines[i : i + LINES_PER_PAGE] for i in range(0, len(lines), LINES_PER_PAGE)] or [[]]
