@@ -90,4 +90,7 @@ cases:
     disturbances: {uncertainty: *uncertainty, wind: *wind, noise: *noise}
 
 monte_carlo: {samples: 1}
-output: {history_samples: 1}
+output:
+  history_samples: 1
+  # time histories (and their plots) for three cases keep the report under 2 MiB
+  history_cases: [simplified nominal, full nominal, full combined]

@@ -268,7 +268,8 @@ def test_html_svg_ids_unique_and_resolved(html_report: Path) -> None:
     assert len(ids) == len(set(ids))
     refs = set(re.findall(r"url\(#([^)]+)\)", text)) | set(re.findall(r'href="#([^"]+)"', text))
     assert refs <= set(ids)
-    n_fig = len(CASES) + 1 + 6 * len(CASES) + len(CASES)  # airframes, bars, cases, MC boxes
+    # one drawing per distinct layout (both cases fly the same quad), bars, cases, MC boxes
+    n_fig = 1 + 1 + 6 * len(CASES) + len(CASES)
     assert text.count("<svg ") == n_fig
 
 
@@ -391,12 +392,13 @@ def test_metric_table_marks_best_and_divergence(tmp_path: Path) -> None:
 def test_expected_pdf_pages_follows_folder_content(results: Path, tmp_path: Path) -> None:
     text = len(text_pages(load(results)))
     n = len(CASES)
-    assert expected_pdf_pages(RunDir(results)) == text + n + n + 1 + 6 * n + 2 * n
+    layouts = 1  # both cases fly the same quadrotor: drawn once
+    assert expected_pdf_pages(RunDir(results)) == text + n + layouts + 1 + 6 * n + 2 * n
     single = make_results(tmp_path / "single", samples=1, diverged={})
-    assert expected_pdf_pages(single) == text + n + n + 1 + 6 * n
+    assert expected_pdf_pages(single) == text + n + layouts + 1 + 6 * n
     no_hist = _copy(results, tmp_path / "nohist")
     shutil.rmtree(no_hist / "histories")
-    assert expected_pdf_pages(no_hist) == text + n + n + 1 + 2 * n
+    assert expected_pdf_pages(no_hist) == text + n + layouts + 1 + 2 * n
 
 
 def test_pdf_pages_render_with_pdftoppm(

@@ -53,7 +53,7 @@ __all__ = [
     "tracking_figure",
 ]
 
-MAX_POINTS = 2000
+MAX_POINTS = 500
 RC: dict[str, Any] = {
     "svg.hashsalt": "mfcbench",
     "svg.fonttype": "none",
@@ -67,7 +67,7 @@ RC: dict[str, Any] = {
     "grid.alpha": 0.3,
     "lines.linewidth": 1.1,
     "figure.dpi": 100,
-    "savefig.dpi": 100,
+    "savefig.dpi": 64,
     "path.simplify": True,
     "path.simplify_threshold": 0.2,
     "agg.path.chunksize": 10000,
@@ -467,7 +467,7 @@ def _plot_runs(
     ends = []
     for ctrl, h in hist.items():
         t, y = decimate(h["t"].to_numpy(), value(h))
-        ax.plot(t, y, color=data.colors[ctrl])
+        ax.plot(t, y, color=data.colors[ctrl], rasterized=True)
         at = _diverged_at(data, case, ctrl)
         if at is None:
             keep.append(y)
@@ -757,9 +757,25 @@ class FigureSpec:
     case: str | None = None
 
 
-def airframe_specs(data: ReportData) -> list[FigureSpec]:
-    out = []
+def airframe_owners(data: ReportData) -> list[int]:
+    """For each case, the index of the first case with the same airframe geometry (each layout
+    is drawn once)."""
+    seen: dict[str, int] = {}
+    owners = []
     for i, case in enumerate(data.cases):
+        info = data.case_info(case)
+        key = repr((info.get("airframe"), info.get("rotors")))
+        owners.append(seen.setdefault(key, i))
+    return owners
+
+
+def airframe_specs(data: ReportData) -> list[FigureSpec]:
+    """One drawing per distinct rotor layout (see :func:`airframe_owners`)."""
+    out = []
+    owners = airframe_owners(data)
+    for i, case in enumerate(data.cases):
+        if owners[i] != i:
+            continue
         info = data.case_info(case)
         n = len(info.get("rotors", []))
         title = f"{case}: {info.get('airframe', '?')}, {n} rotors"

@@ -24,6 +24,7 @@ from .content import (
 from .data import ReportData, load
 from .figures import (
     FigureSpec,
+    airframe_owners,
     airframe_specs,
     case_specs,
     ci_rows,
@@ -175,9 +176,16 @@ def render_html(data: ReportData) -> str:
     dist = disturbances(data)
     if dist:
         out.append(f"<h3>Disturbances</h3><pre>{escape(dist)}</pre>")
-    for (i, case), spec in zip(cases, airframe_specs(data), strict=True):
+    owners = airframe_owners(data)
+    drawings = iter(airframe_specs(data))
+    for i, case in cases:
         out.append(f'<h3 id="case-info-{i}">Case {escape(case)}</h3><div class="case-info">')
-        out.append(_facts(case_facts(data, case)) + _figure(spec) + "</div>")
+        if owners[i - 1] == i - 1:
+            drawing = _figure(next(drawings))
+        else:
+            first = escape(data.cases[owners[i - 1]])
+            drawing = f'<p class="note">Same rotor layout as case {first} (drawn above).</p>'
+        out.append(_facts(case_facts(data, case)) + drawing + "</div>")
     text = str(data.scenario.get("text", ""))
     out.append(
         f"<details><summary>Scenario file {escape(str(data.scenario.get('file', '')))}"

@@ -26,6 +26,8 @@ import pandas as pd
 from numpy.typing import NDArray
 
 SCHEMA_VERSION = 1
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 METRIC_COLUMNS = ["case", "controller", "sample", "channel", "metric", "value"]
 
 __all__ = [
@@ -48,6 +50,7 @@ def atomic_write(path: Path, mode: str = "w") -> Iterator[IO[Any]]:
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; results are ordinary files
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

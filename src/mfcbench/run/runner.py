@@ -131,7 +131,6 @@ def run_scenario(
     tasks = plan_tasks(scenario, samples=samples, seed=seed)
     n_samples = max(t.sample for t in tasks) + 1 if tasks else 0
     used_seed = scenario.seed if seed is None else seed
-    keep_n = scenario.output.history_samples
 
     if out is None:
         stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -180,7 +179,8 @@ def run_scenario(
     for group in groups.values():
         for i in range(0, len(group), size):
             chunk = group[i : i + size]
-            jobs.append((len(jobs), chunk, [t.sample < keep_n for t in chunk]))
+            keep = [scenario.output.keeps_history(t.case, t.sample) for t in chunk]
+            jobs.append((len(jobs), chunk, keep))
 
     simulate_s = 0.0
     finished = len(done_ids)

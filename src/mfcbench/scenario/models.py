@@ -1431,6 +1431,16 @@ class OutputSpec(_Model):
     history_samples: int = Field(
         default=1, ge=0, description="time histories kept for the first N samples of each case [-]"
     )
+    history_cases: list[str] | None = Field(
+        default=None,
+        description="cases whose time histories are kept (default: every case); the others keep "
+        "their metrics only (smaller folders and reports)",
+    )
+
+    def keeps_history(self, case: str, sample: int) -> bool:
+        return sample < self.history_samples and (
+            self.history_cases is None or case in self.history_cases
+        )
 
 
 @dataclass(frozen=True)
@@ -1528,6 +1538,12 @@ class Scenario(_Model):
                         )
                     )
                 first.setdefault(item.name, i)
+        names = [c.name for c in self.cases]
+        for i, name in enumerate(self.output.history_cases or []):
+            if name not in names:
+                problems.append(
+                    (("output", "history_cases", i), f"unknown case {name!r} (cases: {names})")
+                )
         dt = self.simulation.dt_s
         for i, c in enumerate(self.controllers):
             if not _is_multiple(c.dt_s, dt):

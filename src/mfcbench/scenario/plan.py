@@ -182,7 +182,7 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         reallocate = dist_spec.fault.reallocate
 
     if history is None:
-        history = task.sample < scenario.output.history_samples
+        history = scenario.output.keeps_history(task.case, task.sample)
     return RunSpec(
         plant=plant,
         controller=ctrl.config(),
