@@ -10,8 +10,10 @@
 #     position w = 2 rad/s, attitude 12 rad/s (6x faster), yaw 6 rad/s;
 #   - one controller period dt = 5 ms for all (it is also the MFC estimation delay);
 #   - MFC estimators: the algebraic (Fliess-Join) window of 21 samples (T = 0.1 s);
-#   - sliding gains K_s = 10 % of the channel's control authority (F450: g, 160 rad/s^2,
-#     8.5 rad/s^2) and boundary layer Phi = K_s / w (layer slope = the channel bandwidth);
+#   - sliding gains K_s = 10 % of the channel's control authority for position (0.1 g) and
+#     yaw (8.5 rad/s^2 -> 0.85), 2 rad/s^2 for roll and pitch (1.25 %: at 10 % SMC-MFC chatters
+#     into saturation through the estimator delay, docs/tuning.md), and boundary layers
+#     Phi = 3 K_s / w (inside the layer the switching term is three times slower than the PID);
 #   - ADRC: same bandwidths (double pole), observer at 10 x (position), 6.7 x (attitude and
 #     yaw) the bandwidth.
 name: "F450 quadrotor: helix with yaw, simplified then complete model"
@@ -37,8 +39,8 @@ x-gains: &gains
   attitude: {bandwidth_rad_s: 12.0}
   yaw: {bandwidth_rad_s: 6.0}
 x-sliding: &sliding
-  ks: {position: 1.0, attitude: 16.0, yaw: 0.85}
-  boundary_layer: {position: 0.5, attitude: 1.33, yaw: 0.14}
+  ks: {position: 1.0, attitude: 2.0, yaw: 0.85}
+  boundary_layer: {position: 1.5, attitude: 0.5, yaw: 0.42}
 x-estimator: &estimator {kind: algebraic, window: 21}
 
 controllers:

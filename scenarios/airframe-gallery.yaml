@@ -1,0 +1,71 @@
+# The airframe gallery: every configuration of the paper's Fig. 2, built by its structural
+# operations (mfcbench airframes), flying the same figure-eight with SMC-MFC, with PID as the
+# baseline. Each preset uses its default parameter set (OS4 for 4 and 8 rotors, RotorS Firefly
+# for 6), so the gallery also shows how one tuning rule carries across airframes.
+name: "Airframe gallery: every Fig. 2 configuration with SMC-MFC"
+description: >
+  Figure-eight (a = 1.5 m, b = 0.75 m, period 10 s) at 1.5 m with a slow heading rotation,
+  complete model with every effect, light turbulence on a 1 m/s wind. Same gains for every
+  airframe (bandwidths 2 / 12 / 6 rad/s, docs/tuning.md).
+seed: 2
+
+airframe: {preset: X4}
+plant: {model: full}
+simulation: {dt_s: 0.001, duration_s: 20.0, history_stride: 20}
+
+reference:
+  position: {kind: lemniscate, center_m: [0.0, 0.0, 1.5], a_m: 1.5, b_m: 0.75, period_s: 10.0,
+             ramp_time_s: 3.0}
+  yaw: {kind: rate, rate_deg_s: 5.0, ramp_time_s: 2.0}
+
+x-gains: &gains
+  position: {bandwidth_rad_s: 2.0}
+  attitude: {bandwidth_rad_s: 12.0}
+  yaw: {bandwidth_rad_s: 6.0}
+
+controllers:
+  - {name: PID, kind: pid, dt_s: 0.005, gains: *gains}
+  - name: SMC-MFC
+    kind: smc_mfc
+    dt_s: 0.005
+    gains: *gains
+    sliding:
+      ks: {position: 1.0, attitude: 2.0, yaw: 0.85}
+      boundary_layer: {position: 1.5, attitude: 0.5, yaw: 0.42}
+    estimator: {kind: algebraic, window: 21}
+
+disturbances:
+  wind:
+    - {kind: constant, velocity_m_s: [1.0, 0.0, 0.0]}
+    - {kind: dryden, intensity: light}
+
+cases:
+  - name: "X4"
+    airframe: {preset: "X4"}
+  - name: "+4"
+    airframe: {preset: "+4"}
+  - name: "H4"
+    airframe: {preset: "H4"}
+  - name: "V4"
+    airframe: {preset: "V4"}
+  - name: "X8-coaxial"
+    airframe: {preset: "X8-coaxial"}
+  - name: "X6"
+    airframe: {preset: "X6"}
+  - name: "+6"
+    airframe: {preset: "+6"}
+  - name: "H6"
+    airframe: {preset: "H6"}
+  - name: "X8"
+    airframe: {preset: "X8"}
+  - name: "diamond-8"
+    airframe: {preset: "diamond-8"}
+  - name: "square-8"
+    airframe: {preset: "square-8"}
+  - name: "V8"
+    airframe: {preset: "V8"}
+
+monte_carlo: {samples: 1}
+output:
+  history_samples: 1
+  history_cases: [X4, V4, X8-coaxial, H6, V8]
