@@ -94,18 +94,19 @@ def test_thrust_clipped_to_the_speed_limits() -> None:
     assert mixer.allocate(np.array([-5.0, 0, 0, 0])) == pytest.approx(np.zeros(4))
 
 
-def test_alternating_hexa_loses_roll_authority_after_a_failure() -> None:
-    """PNPNPN hexa with one rotor out: rank 4, but positive speeds cannot make most moments
-    (Du et al. 2015); checked against scipy's LP, and the allocator keeps thrust."""
+def test_alternating_hexa_gives_up_yaw_after_a_failure() -> None:
+    """PNPNPN hexa with one rotor out: rank 4, but positive speeds cannot make this u exactly
+    (Du et al. 2015; checked with scipy's LP). The allocator keeps thrust, roll and pitch and
+    gives up yaw, moving along the null space of the thrust-roll-pitch rows."""
     from scipy.optimize import linprog
 
     af = make_airframe("X6")
     eff = np.ones(6)
     eff[0] = 0.0
     mixer = Mixer(af, effectiveness=eff)
-    u = np.array([af.weight_n, 0.01, 0.0, 0.0])
+    u = np.array([af.weight_n, 0.01, -0.02, 0.0])
     lp = linprog(np.zeros(6), A_eq=mixer.theta, b_eq=u, bounds=[(0, af.omega_max_rad_s**2)] * 6)
-    assert lp.status == 2  # infeasible
+    assert lp.status == 2  # infeasible with yaw kept at zero
     got = mixer.inputs(mixer.allocate(u))
-    assert got[0] == pytest.approx(u[0], rel=1e-9)
-    assert abs(got[1]) < u[1]
+    assert got[:3] == pytest.approx(u[:3], rel=1e-9, abs=1e-12)
+    assert abs(got[3]) > 1e-4  # the yaw torque that had to be accepted

@@ -8,12 +8,15 @@ Eqs. (14)-(15): u = Theta Sigma with Sigma_i = Omega_i^2 and, for rotor i with e
 (u_z [N], u_phi [N m], u_theta [N m], u_psi [N m]). Allocation uses the minimum-norm
 pseudo-inverse Theta^+. Where the layout is redundant (hexa, octo, and after a rotor failure),
 the null space of Theta is used first to bring every Omega_i^2 within its limits without
-changing u (one pass along each null direction: exact for a one-dimensional null space). When
-that is not enough, this priority applies (documented in README):
+changing u (one pass along each null direction: exact for a one-dimensional null space); then
+the null space of the thrust-roll-pitch rows, which changes u_psi only (yaw given up first,
+e.g. an alternating hexarotor after a rotor loss). When that is not enough, this priority
+applies (documented in README):
 
 1. thrust u_z, clipped to what the rotors can give with the thrust-only speed pattern;
 2. roll and pitch (u_phi, u_theta), scaled together by the largest factor in [0, 1] that keeps
-   every Omega_i^2 within [Omega_min^2, Omega_max^2] (direction of the moment kept);
+   every Omega_i^2 within [Omega_min^2, Omega_max^2] (direction of the moment kept; found by
+   bisection, each trial moved along the thrust-roll-pitch null space where there is one);
 3. yaw u_psi last, scaled the same way: yaw is given up first.
 """
 
@@ -90,17 +93,11 @@ def _max_step(base, direction, lo, hi):
 
 
 @kernel
-def allocate_into(u, pinv, null, lo, hi, work, omega):
-    """Rotor speeds omega [rad/s] for the inputs u (4,) as described in the module docstring.
-
-    pinv: Theta^+ (n, 4); null: basis of the null space of Theta (n, k), k >= 0; lo, hi: bounds
-    on Omega^2 (n,); work: scratch (2, n)."""
-    n = pinv.shape[0]
-    base = work[0]
-    dirn = work[1]
-    # 0. exact solution, repaired along the null space
-    for i in range(n):
-        base[i] = pinv[i, 0] * u[0] + pinv[i, 1] * u[1] + pinv[i, 2] * u[2] + pinv[i, 3] * u[3]
+def _repair(base, null, lo, hi):
+    """Move ``base`` along each null direction (one pass) towards the box [lo, hi]: the closest
+    point to the current one on that line (exact for a one-dimensional null space). Returns
+    True when the result is within the limits."""
+    n = base.shape[0]
     for j in range(null.shape[1]):
         zlo = -1e300
         zhi = 1e300
@@ -116,11 +113,31 @@ def allocate_into(u, pinv, null, lo, hi, work, omega):
             z = min(max(0.0, zlo), zhi)
             for i in range(n):
                 base[i] += z * null[i, j]
-    feasible = True
     for i in range(n):
         if base[i] < lo[i] - 1e-9 * hi[i] or base[i] > hi[i] * (1 + 1e-12):
-            feasible = False
-    if feasible:
+            return False
+    return True
+
+
+@kernel
+def allocate_into(u, pinv, null, null3, lo, hi, work, omega):
+    """Rotor speeds omega [rad/s] for the inputs u (4,) as described in the module docstring.
+
+    pinv: Theta^+ (n, 4); null: basis of the null space of Theta (n, k); null3: of the
+    thrust-roll-pitch rows only (n, k3), which changes u_psi alone; lo, hi: bounds on Omega^2
+    (n,); work: scratch (4, n)."""
+    n = pinv.shape[0]
+    base = work[0]
+    dirn = work[1]
+    # 0. exact solution, repaired along the null space (u unchanged)
+    for i in range(n):
+        base[i] = pinv[i, 0] * u[0] + pinv[i, 1] * u[1] + pinv[i, 2] * u[2] + pinv[i, 3] * u[3]
+    ok = _repair(base, null, lo, hi)
+    # 0b. give up yaw first: move along directions that change u_psi only (redundant layouts
+    # after a failure, e.g. the PNPNPN hexa, keep thrust, roll and pitch this way)
+    if not ok and null3.shape[1] > null.shape[1]:
+        ok = _repair(base, null3, lo, hi)
+    if ok:
         for i in range(n):
             omega[i] = np.sqrt(min(max(base[i], lo[i]), hi[i]))
         return
@@ -135,12 +152,32 @@ def allocate_into(u, pinv, null, lo, hi, work, omega):
     uz = min(max(u[0], uz_lo), uz_hi)
     for i in range(n):
         base[i] = pinv[i, 0] * uz
-    # 2. roll and pitch together
+    # 2. roll and pitch together: the largest k in [0, 1] for which base + k dirn can be brought
+    # within the limits along the thrust-roll-pitch null space (bisection, 30 halvings)
     for i in range(n):
         dirn[i] = pinv[i, 1] * u[1] + pinv[i, 2] * u[2]
-    k = _max_step(base, dirn, lo, hi)
+    trial = work[2]
+    best = work[3]
     for i in range(n):
-        base[i] += k * dirn[i]
+        best[i] = base[i]
+    _repair(best, null3, lo, hi)
+    k_lo = 0.0
+    k_hi = 1.0
+    k = 1.0
+    for _ in range(30):
+        for i in range(n):
+            trial[i] = base[i] + k * dirn[i]
+        if _repair(trial, null3, lo, hi):
+            k_lo = k
+            for i in range(n):
+                best[i] = trial[i]
+            if k == 1.0:
+                break
+        else:
+            k_hi = k
+        k = 0.5 * (k_lo + k_hi)
+    for i in range(n):
+        base[i] = best[i]
     # 3. yaw last
     for i in range(n):
         dirn[i] = pinv[i, 3] * u[3]
@@ -182,9 +219,13 @@ class Mixer:
         basis = vt[int(np.sum(sv > 1e-12 * sv[0])) :].T
         self.null = np.zeros((n, basis.shape[1]))
         self.null[active] = basis
+        _, sv3, vt3 = np.linalg.svd(self.theta[:3, active])
+        basis3 = vt3[int(np.sum(sv3 > 1e-12 * sv3[0])) :].T
+        self.null3 = np.zeros((n, basis3.shape[1]))
+        self.null3[active] = basis3
         self.sigma_lo = np.full(n, airframe.omega_min_rad_s**2)
         self.sigma_hi = np.full(n, airframe.omega_max_rad_s**2)
-        self._work = np.empty((2, n))
+        self._work = np.empty((4, n))
 
     def inputs(self, omega_rad_s: NDArray[np.float64]) -> NDArray[np.float64]:
         """u = Theta Omega^2, eqs. (14)-(15)."""
@@ -197,6 +238,7 @@ class Mixer:
             np.asarray(u, dtype=float),
             self.pinv,
             self.null,
+            self.null3,
             self.sigma_lo,
             self.sigma_hi,
             self._work,

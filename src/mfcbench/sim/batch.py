@@ -151,8 +151,9 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
         if s.fault_effectiveness is not None and s.reallocate:
             faulty = Mixer(nominal, np.asarray(s.fault_effectiveness, float))
         mixers.append((healthy, faulty))
-        null_dim = max(null_dim, healthy.null.shape[1], faulty.null.shape[1])
+        null_dim = max(null_dim, healthy.null3.shape[1], faulty.null3.shape[1])
     null = np.zeros((nb, 2, nmax, max(null_dim, 1)))
+    null3 = np.zeros((nb, 2, nmax, max(null_dim, 1)))
     sig_lo = np.zeros((nb, nmax))
     sig_hi = np.zeros((nb, nmax))
     ref_cache: dict[int, int] = {}
@@ -209,6 +210,7 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
             pinv[b, k, :nn] = mx.pinv
             theta[b, k, :, :nn] = mx.theta
             null[b, k, :nn, : mx.null.shape[1]] = mx.null
+            null3[b, k, :nn, : mx.null3.shape[1]] = mx.null3
         sig_lo[b, :n] = healthy.sigma_lo
         sig_hi[b, :n] = healthy.sigma_hi
         if s.dist is not None:
@@ -242,6 +244,7 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
         alg,
         pinv,
         null,
+        null3,
         theta,
         sig_lo,
         sig_hi,

@@ -179,6 +179,7 @@ def run_batch(
     alg_w,
     pinv,
     null,
+    null3,
     theta,
     sig_lo,
     sig_hi,
@@ -214,7 +215,7 @@ def run_batch(
     cmd = np.zeros(max(nmax, 4))
     cmd_prev = np.zeros(max(nmax, 4))
     omega_scratch = np.empty(nmax)
-    alloc_work = np.empty((2, nmax))
+    alloc_work = np.empty((4, nmax))
     omega_cmd = np.empty(nmax)
     u = np.zeros(4)
     u_prev = np.zeros(4)
@@ -512,7 +513,14 @@ def run_batch(
                 if faulted and lim[b, L_REALLOC] > 0.5:
                     mix = 1
                 allocate_into(
-                    u, pinv[b, mix], null[b, mix], sig_lo[b], sig_hi[b], alloc_work, omega_cmd
+                    u,
+                    pinv[b, mix],
+                    null[b, mix],
+                    null3[b, mix],
+                    sig_lo[b],
+                    sig_hi[b],
+                    alloc_work,
+                    omega_cmd,
                 )
                 # inputs the rotors deliver (eq. 14-15 on the nominal mixer): the channels'
                 # estimators must see what acted, not what was asked (MFC anti-windup)

@@ -1,0 +1,60 @@
+# Rotor failure with re-allocation: a hexarotor and octorotors lose one rotor in flight.
+#
+# At t = 8 s rotor 1 stops (effectiveness 0) while the vehicle follows a slow circle; the
+# allocation switches to the weakened mixer (the fault is assumed detected). The alternating
+# hexarotor (PNPNPN) keeps rank 4 but cannot produce every moment with positive speeds after
+# the loss (Du et al. 2015): the allocator keeps thrust and roll/pitch and gives up yaw. The
+# octorotors have the redundancy to keep all four inputs. A partial loss (50 %) of one hexa
+# rotor is the fourth case.
+name: "Rotor failure: hexa and octo with re-allocation"
+description: >
+  Rotor 1 fails at 8 s during a circle of radius 1 m at 2 m (period 12 s). Hexarotor with
+  RotorS Firefly parameters, octorotors with OS4 parameters. Complete model, light turbulence.
+seed: 3
+
+airframe: {preset: X6, params: firefly}
+plant: {model: full}
+simulation: {dt_s: 0.001, duration_s: 20.0, history_stride: 20}
+
+reference:
+  position: {kind: circle, center_m: [-1.0, 0.0, 2.0], radius_m: 1.0, period_s: 12.0,
+             ramp_time_s: 3.0}
+  yaw: {kind: constant, psi_deg: 0.0}
+
+x-gains: &gains
+  position: {bandwidth_rad_s: 2.0}
+  attitude: {bandwidth_rad_s: 12.0}
+  yaw: {bandwidth_rad_s: 6.0}
+x-sliding: &sliding
+  ks: {position: 1.0, attitude: 2.0, yaw: 0.85}
+  boundary_layer: {position: 1.5, attitude: 0.5, yaw: 0.42}
+x-estimator: &estimator {kind: algebraic, window: 21}
+
+controllers:
+  - {name: PID, kind: pid, dt_s: 0.005, gains: *gains}
+  - {name: iPID, kind: ipid, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: R-MFC, kind: rmfc, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: SMC, kind: smc, dt_s: 0.005, gains: *gains, sliding: *sliding}
+  - {name: SMC-MFC, kind: smc_mfc, dt_s: 0.005, gains: *gains, sliding: *sliding,
+     estimator: *estimator}
+  - name: ADRC
+    kind: adrc
+    dt_s: 0.005
+    gains: *gains
+    observer: {bandwidth_rad_s: {position: 20.0, attitude: 80.0, yaw: 40.0}}
+
+disturbances:
+  wind: [{kind: dryden, intensity: light}]
+  fault: {time_s: 8.0, rotor: 1, effectiveness: 0.0, reallocate: true}
+
+cases:
+  - name: hexa X6 rotor 1 lost
+  - name: hexa X6 rotor 1 at 50 %
+    disturbances: {fault: {time_s: 8.0, rotor: 1, effectiveness: 0.5, reallocate: true}}
+  - name: octo X8 rotor 1 lost
+    airframe: {preset: X8, params: os4}
+  - name: coaxial X8 rotor 1 lost
+    airframe: {preset: X8-coaxial, params: os4}
+
+monte_carlo: {samples: 1}
+output: {history_samples: 1}
