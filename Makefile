@@ -3,8 +3,11 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+STUDIES := paper-study airframe-gallery rotor-failure monte-carlo
+DEFAULT_STUDY := paper-study
+TABLE_METRICS := $(foreach m,pos3d.ise pos3d.iae pos3d.itae pos3d.rmse pos3d.maxabs psi.rmse run.energy_j run.peak_power_w run.saturation_fraction u_phi.chattering u_z.chattering,--metrics $(m))
 
-.PHONY: run test lint bench nightly clean
+.PHONY: run study test lint bench nightly baseline clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -12,8 +15,18 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[dev]"
 	touch $(STAMP)
 
+# The default study: simulate, write reports/<study>/report.{html,pdf} and table.md, print them.
 run: $(STAMP)
-	$(BIN)/mfcbench airframes
+	@$(MAKE) --no-print-directory study STUDY=$(DEFAULT_STUDY)
+	@echo "reports: reports/$(DEFAULT_STUDY)/report.html, reports/$(DEFAULT_STUDY)/report.pdf"
+
+study: $(STAMP)
+	rm -rf results/$(STUDY)
+	$(BIN)/mfcbench run scenarios/$(STUDY).yaml --out results/$(STUDY)
+	mkdir -p reports/$(STUDY)
+	$(BIN)/mfcbench report results/$(STUDY) --format html -o reports/$(STUDY)/report.html
+	$(BIN)/mfcbench report results/$(STUDY) --format pdf -o reports/$(STUDY)/report.pdf
+	$(BIN)/mfcbench table results/$(STUDY) --format md $(TABLE_METRICS) > reports/$(STUDY)/table.md
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -25,5 +38,20 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
+# Every shipped study, its reports and tables, compared with the committed baselines
+# (reports/<study>/baseline): exit 1 on a regression beyond 5 % (mfcbench compare).
+nightly: $(STAMP)
+	@status=0; for s in $(STUDIES); do \
+	  $(MAKE) --no-print-directory study STUDY=$$s || exit 2; \
+	  $(BIN)/mfcbench compare reports/$$s/baseline results/$$s --rtol 0.05 \
+	    > reports/$$s/compare.md; rc=$$?; \
+	  echo "$$s: compare exit $$rc"; if [ $$rc -gt $$status ]; then status=$$rc; fi; \
+	done; exit $$status
+
+# Accept the current results as the new baselines (after a reviewed change).
+baseline:
+	for s in $(STUDIES); do mkdir -p reports/$$s/baseline && \
+	  cp results/$$s/manifest.json results/$$s/metrics.csv reports/$$s/baseline/; done
+
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache
+	rm -rf $(VENV) .pytest_cache .mypy_cache results

@@ -68,4 +68,4 @@ cases:
 monte_carlo: {samples: 1}
 output:
   history_samples: 1
-  history_cases: [X4, V4, X8-coaxial, H6, V8]
+  history_cases: [X4, V8]  # plots of two airframes keep the report under 2 MiB

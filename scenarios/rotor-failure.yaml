@@ -57,4 +57,6 @@ cases:
     airframe: {preset: X8-coaxial, params: os4}
 
 monte_carlo: {samples: 1}
-output: {history_samples: 1}
+output:
+  history_samples: 1
+  history_cases: [hexa X6 rotor 1 lost, coaxial X8 rotor 1 lost]  # report under 2 MiB

@@ -1,0 +1,54 @@
+# Monte Carlo robustness study: 100 samples of parametric uncertainty, turbulence and sensor
+# noise, the same 100 realisations for every controller (common random numbers).
+name: "Monte Carlo robustness: F450, 100 samples of uncertainty and wind"
+description: >
+  F450 quadrotor, complete model, helix of radius 2 m at 0.1 m/s climb with a turning heading,
+  20 s. Per sample: mass and inertia uniform within +-20 %, b and d within +-10 %, a fresh
+  moderate Dryden turbulence on a 2 m/s mean wind, light sensor noise.
+seed: 100
+
+airframe: {preset: X4, params: f450}
+plant: {model: full}
+simulation: {dt_s: 0.001, duration_s: 20.0, history_stride: 20}
+
+reference:
+  position: {kind: helix, center_m: [-2.0, 0.0, 1.0], radius_m: 2.0, period_s: 12.0,
+             climb_rate_m_s: 0.1, ramp_time_s: 4.0}
+  yaw: {kind: rate, rate_deg_s: 10.0, ramp_time_s: 2.0}
+
+x-gains: &gains
+  position: {bandwidth_rad_s: 2.0}
+  attitude: {bandwidth_rad_s: 12.0}
+  yaw: {bandwidth_rad_s: 6.0}
+x-sliding: &sliding
+  ks: {position: 1.0, attitude: 2.0, yaw: 0.85}
+  boundary_layer: {position: 1.5, attitude: 0.5, yaw: 0.42}
+x-estimator: &estimator {kind: algebraic, window: 21}
+
+controllers:
+  - {name: PID, kind: pid, dt_s: 0.005, gains: *gains}
+  - {name: iPID, kind: ipid, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: R-MFC, kind: rmfc, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: SMC, kind: smc, dt_s: 0.005, gains: *gains, sliding: *sliding}
+  - {name: SMC-MFC, kind: smc_mfc, dt_s: 0.005, gains: *gains, sliding: *sliding,
+     estimator: *estimator}
+  - name: ADRC
+    kind: adrc
+    dt_s: 0.005
+    gains: *gains
+    observer: {bandwidth_rad_s: {position: 20.0, attitude: 80.0, yaw: 40.0}}
+
+disturbances:
+  wind:
+    - {kind: constant, velocity_m_s: [2.0, 0.0, 0.0]}
+    - {kind: dryden, intensity: moderate}
+  noise: {position_std_m: 0.005, velocity_std_m_s: 0.01, angle_std_rad: 0.001,
+          rate_std_rad_s: 0.002}
+  uncertainty: {mass_rel: 0.2, inertia_rel: 0.2, thrust_coeff_rel: 0.1, drag_coeff_rel: 0.1,
+                mode: sampled, distribution: uniform}
+
+cases:
+  - name: robustness
+
+monte_carlo: {samples: 100}
+output: {history_samples: 1}
