@@ -7,7 +7,7 @@ STUDIES := paper-study airframe-gallery rotor-failure monte-carlo
 DEFAULT_STUDY := paper-study
 TABLE_METRICS := $(foreach m,pos3d.ise pos3d.iae pos3d.itae pos3d.rmse pos3d.maxabs psi.rmse run.energy_j run.peak_power_w run.saturation_fraction u_phi.chattering u_z.chattering,--metrics $(m))
 
-.PHONY: run study test lint bench nightly baseline clean
+.PHONY: run study test lint bench nightly baseline clean clean-cache
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -53,5 +53,9 @@ baseline:
 	for s in $(STUDIES); do mkdir -p reports/$$s/baseline && \
 	  cp results/$$s/manifest.json results/$$s/metrics.csv reports/$$s/baseline/; done
 
-clean:
+# numba's on-disk cache does not see edits in a kernel's callees in other modules: clear it
+clean-cache:
+	find src -name "*.nbi" -delete -o -name "*.nbc" -delete
+
+clean: clean-cache
 	rm -rf $(VENV) .pytest_cache .mypy_cache results

@@ -110,3 +110,28 @@ def test_alternating_hexa_gives_up_yaw_after_a_failure() -> None:
     got = mixer.inputs(mixer.allocate(u))
     assert got[:3] == pytest.approx(u[:3], rel=1e-9, abs=1e-12)
     assert abs(got[3]) > 1e-4  # the yaw torque that had to be accepted
+
+
+def test_zero_padded_null_space_changes_nothing() -> None:
+    """The batch kernel pads null-space arrays with zero columns: a quadrotor (no null space)
+    must then allocate exactly as without padding (no yaw traded for roll and pitch)."""
+    from mfcbench.airframe.allocation import allocate_into
+
+    af = make_airframe("X4")
+    mixer = Mixer(af)
+    u = np.array([af.weight_n * 2.0, 0.4, -0.3, 0.05])  # saturating demand
+    out = np.empty((2, 4))
+    for k, width in enumerate((0, 3)):
+        pad = np.zeros((4, width))
+        allocate_into(
+            u,
+            mixer.pinv,
+            pad,
+            np.column_stack([pad, mixer.null3]),
+            mixer.sigma_lo,
+            mixer.sigma_hi,
+            np.empty((4, 4)),
+            out[k],
+        )
+    assert out[0] == pytest.approx(out[1], rel=0, abs=0)
+    assert out[0] == pytest.approx(mixer.allocate(u), rel=0, abs=0)

@@ -6,18 +6,19 @@ Eqs. (14)-(15): u = Theta Sigma with Sigma_i = Omega_i^2 and, for rotor i with e
     Theta[:, i] = e_i * (b_i, b_i l_i sin a_i, -b_i l_i cos a_i, d_i S_pi)
 
 (u_z [N], u_phi [N m], u_theta [N m], u_psi [N m]). Allocation uses the minimum-norm
-pseudo-inverse Theta^+. Where the layout is redundant (hexa, octo, and after a rotor failure),
-the null space of Theta is used first to bring every Omega_i^2 within its limits without
-changing u (one pass along each null direction: exact for a one-dimensional null space); then
-the null space of the thrust-roll-pitch rows, which changes u_psi only (yaw given up first,
-e.g. an alternating hexarotor after a rotor loss). When that is not enough, this priority
-applies (documented in README):
+pseudo-inverse Theta^+; the null space of Theta (redundant layouts: hexa, octo, or after a
+rotor failure) first moves every Omega_i^2 within its limits without changing u (one pass along
+each null direction, exact for a one-dimensional null space). When u itself is not reachable,
+yaw is given up first (documented in README):
 
-1. thrust u_z, clipped to what the rotors can give with the thrust-only speed pattern;
+0. u_psi scaled towards zero by the largest factor in [0, 1] that is reachable;
+   redundant layouts then accept any yaw torque that keeps thrust, roll and pitch exact
+   (moving along Theta^+ e_psi: e.g. the alternating hexa after a rotor loss);
+1. otherwise thrust u_z, clipped to what the rotors can give with the thrust-only pattern;
 2. roll and pitch (u_phi, u_theta), scaled together by the largest factor in [0, 1] that keeps
-   every Omega_i^2 within [Omega_min^2, Omega_max^2] (direction of the moment kept; found by
-   bisection, each trial moved along the thrust-roll-pitch null space where there is one);
-3. yaw u_psi last, scaled the same way: yaw is given up first.
+   every Omega_i^2 within [Omega_min^2, Omega_max^2] (direction of the moment kept; bisection,
+   each trial moved along the null space);
+3. yaw with what is left.
 """
 
 from __future__ import annotations
@@ -123,19 +124,55 @@ def _repair(base, null, lo, hi):
 def allocate_into(u, pinv, null, null3, lo, hi, work, omega):
     """Rotor speeds omega [rad/s] for the inputs u (4,) as described in the module docstring.
 
-    pinv: Theta^+ (n, 4); null: basis of the null space of Theta (n, k); null3: of the
-    thrust-roll-pitch rows only (n, k3), which changes u_psi alone; lo, hi: bounds on Omega^2
+    pinv: Theta^+ (n, 4); null: basis of the null space of Theta (n, k); null3: directions
+    that change u_psi alone (null space, Theta^+ e_psi, null space again); lo, hi: bounds on Omega^2
     (n,); work: scratch (4, n)."""
     n = pinv.shape[0]
     base = work[0]
     dirn = work[1]
+    trial = work[2]
+    best = work[3]
     # 0. exact solution, repaired along the null space (u unchanged)
     for i in range(n):
         base[i] = pinv[i, 0] * u[0] + pinv[i, 1] * u[1] + pinv[i, 2] * u[2] + pinv[i, 3] * u[3]
     ok = _repair(base, null, lo, hi)
-    # 0b. give up yaw first: move along directions that change u_psi only (redundant layouts
-    # after a failure, e.g. the PNPNPN hexa, keep thrust, roll and pitch this way)
-    if not ok and null3.shape[1] > null.shape[1]:
+    if not ok:
+        # 0b. yaw scaled towards zero: the largest k in [0, 1] (bisection)
+        for i in range(n):
+            dirn[i] = pinv[i, 3] * u[3]
+            trial[i] = base[i] - dirn[i]
+        found = False
+        if _repair(trial, null, lo, hi):
+            found = True
+            for i in range(n):
+                best[i] = trial[i]
+            k_lo = 0.0
+            k_hi = 1.0
+            for _ in range(30):
+                k = 0.5 * (k_lo + k_hi)
+                for i in range(n):
+                    trial[i] = pinv[i, 0] * u[0] + pinv[i, 1] * u[1] + pinv[i, 2] * u[2]
+                    trial[i] += k * dirn[i]
+                if _repair(trial, null, lo, hi):
+                    k_lo = k
+                    for i in range(n):
+                        best[i] = trial[i]
+                else:
+                    k_hi = k
+        if found:
+            ok = True
+            for i in range(n):
+                base[i] = best[i]
+    redundant = False  # a non-zero null direction (the kernel pads with zero columns)
+    for j in range(null.shape[1]):
+        for i in range(n):
+            if null[i, j] != 0.0:
+                redundant = True
+    if not ok and redundant:
+        # 0c. redundant layouts (hexa, octo, after a failure): accept whatever yaw torque keeps
+        # thrust, roll and pitch exact (e.g. the PNPNPN hexa after a rotor loss)
+        for i in range(n):
+            base[i] = pinv[i, 0] * u[0] + pinv[i, 1] * u[1] + pinv[i, 2] * u[2]
         ok = _repair(base, null3, lo, hi)
     if ok:
         for i in range(n):
@@ -153,21 +190,19 @@ def allocate_into(u, pinv, null, null3, lo, hi, work, omega):
     for i in range(n):
         base[i] = pinv[i, 0] * uz
     # 2. roll and pitch together: the largest k in [0, 1] for which base + k dirn can be brought
-    # within the limits along the thrust-roll-pitch null space (bisection, 30 halvings)
+    # within the limits along the null space (bisection, 30 halvings), yaw left at zero
     for i in range(n):
         dirn[i] = pinv[i, 1] * u[1] + pinv[i, 2] * u[2]
-    trial = work[2]
-    best = work[3]
     for i in range(n):
         best[i] = base[i]
-    _repair(best, null3, lo, hi)
+    _repair(best, null, lo, hi)
     k_lo = 0.0
     k_hi = 1.0
     k = 1.0
     for _ in range(30):
         for i in range(n):
             trial[i] = base[i] + k * dirn[i]
-        if _repair(trial, null3, lo, hi):
+        if _repair(trial, null, lo, hi):
             k_lo = k
             for i in range(n):
                 best[i] = trial[i]
@@ -219,10 +254,9 @@ class Mixer:
         basis = vt[int(np.sum(sv > 1e-12 * sv[0])) :].T
         self.null = np.zeros((n, basis.shape[1]))
         self.null[active] = basis
-        _, sv3, vt3 = np.linalg.svd(self.theta[:3, active])
-        basis3 = vt3[int(np.sum(sv3 > 1e-12 * sv3[0])) :].T
-        self.null3 = np.zeros((n, basis3.shape[1]))
-        self.null3[active] = basis3
+        # giving up yaw = moving along Theta^+ e_psi (changes u_psi only), after the null space
+        yaw = self.pinv[:, 3] / np.linalg.norm(self.pinv[:, 3])
+        self.null3 = np.column_stack([self.null, yaw, self.null])
         self.sigma_lo = np.full(n, airframe.omega_min_rad_s**2)
         self.sigma_hi = np.full(n, airframe.omega_max_rad_s**2)
         self._work = np.empty((4, n))
