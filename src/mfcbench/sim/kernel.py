@@ -158,6 +158,17 @@ def rotor_power(x, rot, n, omega_cmd, motor):
 
 
 @kernel
+def fill_estimates(est, ready, ch, weights, buf_y, buf_v, buf_vd, nbuf):
+    """est = (ready, F_hat, F_hat_delta) of channel ch from the algebraic windows."""
+    if ready:
+        est[0] = 1.0
+        est[1] = algebraic_estimate(ch, weights[0], weights[1], buf_y, buf_v, nbuf)
+        est[2] = algebraic_estimate(ch, weights[0], weights[1], buf_y, buf_vd, nbuf)
+    else:
+        est[0] = 0.0
+
+
+@kernel
 def push(buf, ch, count, value, nw):
     """Append to the channel's sliding window of nw samples (oldest first)."""
     if count < nw:
@@ -350,12 +361,7 @@ def run_batch(
 
                 # ---- z channel ----------------------------------------------------------
                 beta_z = math.cos(meas[6]) * math.cos(meas[7]) / m_nom
-                if ready:
-                    est[0] = 1.0
-                    est[1] = algebraic_estimate(CH_Z, alg_w[b, 0], alg_w[b, 1], buf_y, buf_v, nbuf)
-                    est[2] = algebraic_estimate(CH_Z, alg_w[b, 0], alg_w[b, 1], buf_y, buf_vd, nbuf)
-                else:
-                    est[0] = 0.0
+                fill_estimates(est, ready, CH_Z, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                 uz = channel_step(
                     kind,
                     CH_Z,
@@ -378,9 +384,7 @@ def run_batch(
                 cs[CH_Z, S_U_PREV] = uz_c
                 # ---- x, y channels (virtual inputs, eq. 20) ----------------------------
                 beta_xy = uz_c / m_nom
-                if ready:
-                    est[1] = algebraic_estimate(CH_X, alg_w[b, 0], alg_w[b, 1], buf_y, buf_v, nbuf)
-                    est[2] = algebraic_estimate(CH_X, alg_w[b, 0], alg_w[b, 1], buf_y, buf_vd, nbuf)
+                fill_estimates(est, ready, CH_X, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                 ux = channel_step(
                     kind,
                     CH_X,
@@ -398,9 +402,7 @@ def run_batch(
                     dtc,
                     0.0,
                 )
-                if ready:
-                    est[1] = algebraic_estimate(CH_Y, alg_w[b, 0], alg_w[b, 1], buf_y, buf_v, nbuf)
-                    est[2] = algebraic_estimate(CH_Y, alg_w[b, 0], alg_w[b, 1], buf_y, buf_vd, nbuf)
+                fill_estimates(est, ready, CH_Y, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                 uy = channel_step(
                     kind,
                     CH_Y,
@@ -442,13 +444,7 @@ def run_batch(
                     cs[ch, S_REF_PREV] += dtc * cs[ch, S_REF_D]
                 # ---- attitude channels (eq. 19): Fbar from the gyroscopic coupling ------
                 for ch in (CH_PHI, CH_THETA, CH_PSI):
-                    if ready:
-                        est[1] = algebraic_estimate(
-                            ch, alg_w[b, 0], alg_w[b, 1], buf_y, buf_v, nbuf
-                        )
-                        est[2] = algebraic_estimate(
-                            ch, alg_w[b, 0], alg_w[b, 1], buf_y, buf_vd, nbuf
-                        )
+                    fill_estimates(est, ready, ch, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                     if ch == CH_PHI:
                         uq = channel_step(
                             kind,
