@@ -1,6 +1,6 @@
 # The airframe gallery: every configuration of the paper's Fig. 2, built by its structural
-# operations (mfcbench airframes), flying the same figure-eight with SMC-MFC, with PID as the
-# baseline. Each preset uses its default parameter set (OS4 for 4 and 8 rotors, RotorS Firefly
+# operations (mfcbench airframes), flying the same figure-eight with SMC-MFC and every other
+# controller of the study. Each preset uses its default parameter set (OS4 for 4 and 8 rotors, RotorS Firefly
 # for 6), so the gallery also shows how one tuning rule carries across airframes.
 name: "Airframe gallery: every Fig. 2 configuration with SMC-MFC"
 description: >
@@ -23,16 +23,23 @@ x-gains: &gains
   attitude: {bandwidth_rad_s: 12.0}
   yaw: {bandwidth_rad_s: 6.0}
 
+x-sliding: &sliding
+  ks: {position: 1.0, attitude: 2.0, yaw: 0.85}
+  boundary_layer: {position: 1.5, attitude: 0.5, yaw: 0.42}
+x-estimator: &estimator {kind: algebraic, window: 21}
+
 controllers:
   - {name: PID, kind: pid, dt_s: 0.005, gains: *gains}
-  - name: SMC-MFC
-    kind: smc_mfc
+  - {name: iPID, kind: ipid, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: R-MFC, kind: rmfc, dt_s: 0.005, gains: *gains, estimator: *estimator}
+  - {name: SMC, kind: smc, dt_s: 0.005, gains: *gains, sliding: *sliding}
+  - {name: SMC-MFC, kind: smc_mfc, dt_s: 0.005, gains: *gains, sliding: *sliding,
+     estimator: *estimator}
+  - name: ADRC
+    kind: adrc
     dt_s: 0.005
     gains: *gains
-    sliding:
-      ks: {position: 1.0, attitude: 2.0, yaw: 0.85}
-      boundary_layer: {position: 1.5, attitude: 0.5, yaw: 0.42}
-    estimator: {kind: algebraic, window: 21}
+    observer: {bandwidth_rad_s: {position: 20.0, attitude: 80.0, yaw: 40.0}}
 
 disturbances:
   wind:
@@ -68,4 +75,4 @@ cases:
 monte_carlo: {samples: 1}
 output:
   history_samples: 1
-  history_cases: [X4, V8]  # plots of two airframes keep the report under 2 MiB
+  history_cases: [V8]  # time plots of one airframe keep the report under 2 MiB
