@@ -157,3 +157,34 @@ def test_every_shipped_scenario_validates_and_runs(scenario: Path, tmp_path: Pat
     assert summary.n_runs > 0 and len(m) > 0
     runs = pd.DataFrame(summary.run_dir.manifest["runs"])
     assert len(runs) == summary.n_runs
+
+
+def test_run_then_report_without_arguments(tmp_path: Path) -> None:
+    """`mfcbench run FILE` writes results/<time>-<name>/; `mfcbench report` finds it."""
+    res = cli("run", str(MC), "--samples", "1", "--executor", "serial", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "ranking by 3-D position ISE" in res.stdout
+    runs = list((tmp_path / "results").iterdir())
+    assert len(runs) == 1 and runs[0].name.endswith("runner-test-monte-carlo")
+    rep = cli("report", cwd=tmp_path)
+    assert rep.returncode == 0, rep.stderr
+    assert (runs[0] / "report.html").stat().st_size > 10_000
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    none = cli("report", cwd=empty)
+    assert none.returncode == 2 and "no complete run" in none.stderr
+
+
+def test_table_and_compare_commands(serial_run: Path, tmp_path: Path) -> None:
+    table = cli("table", str(serial_run), "--format", "csv", "--metrics", "pos3d.ise")
+    assert table.returncode == 0
+    assert table.stdout.splitlines()[0].startswith("case,controller")
+    same = cli("compare", str(serial_run), str(serial_run))
+    assert same.returncode == 0 and "No regression" in same.stdout
+    other = tmp_path / "other"
+    run_scenario(ROOT / "scenarios" / "example.yaml", out=other, executor="serial")
+    diff = cli("compare", str(serial_run), str(other))
+    assert diff.returncode == 2
+    assert len(diff.stderr.strip().splitlines()) == 1 and "scenario differs" in diff.stderr
+    bad = cli("compare", str(serial_run), str(tmp_path / "missing"))
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
