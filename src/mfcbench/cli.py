@@ -162,6 +162,7 @@ def run(
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from .run import RunError, ranked_table, run_scenario
+    from .run.runner import default_out_dir
     from .scenario import ScenarioError, load_scenario
 
     if executor not in ("serial", "process", "dask"):
@@ -169,9 +170,11 @@ def run(
     if address is not None and executor != "dask":
         raise fail("--address: only with --executor dask")
     try:
-        load_scenario(scenario)  # errors before any output, progress bar included
+        scn = load_scenario(scenario)  # errors before any output, progress bar included
     except ScenarioError as exc:
         raise fail(str(exc)) from None
+    if out is None:
+        out = default_out_dir(scn.name)
     progress = Progress(
         "[progress.description]{task.description}",
         BarColumn(),
@@ -201,6 +204,12 @@ def run(
             )
         except (ScenarioError, RunError) as exc:
             raise fail(str(exc)) from None
+        except KeyboardInterrupt:
+            raise fail(
+                f"interrupted: finished runs are kept in {out}; complete them with "
+                f"`mfcbench run {scenario} --out {out} --resume`",
+                130,
+            ) from None
     rd = summary.run_dir
     console.print(
         f"results: {rd.path}  ({summary.n_runs} runs, {summary.n_simulated} simulated, "

@@ -68,7 +68,7 @@ class ReportData:
     def __post_init__(self) -> None:
         for rec in self.runs.to_dict(orient="records"):
             key = (str(rec["case"]), str(rec["controller"]), int(rec["sample"]))
-            self._index.setdefault(key, rec)
+            self._index.setdefault(key, {str(k): v for k, v in rec.items()})
 
     @property
     def samples(self) -> int:

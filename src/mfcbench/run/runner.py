@@ -66,6 +66,17 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "-", text).strip("-").lower()[:40] or "run"
 
 
+def default_out_dir(name: str, root: Path = DEFAULT_RESULTS_ROOT) -> Path:
+    """A new time-stamped results folder name under ``root``: <YYYYmmdd-HHMMSS>-<name>."""
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    out_dir = root / f"{stamp}-{_slug(name)}"
+    k = 1
+    while out_dir.exists():
+        out_dir = root / f"{stamp}-{_slug(name)}-{k}"
+        k += 1
+    return out_dir
+
+
 def latest_run(root: Path = DEFAULT_RESULTS_ROOT) -> Path | None:
     """The most recent complete results folder under ``root`` (by name: time-stamped)."""
     if not root.is_dir():
@@ -132,15 +143,7 @@ def run_scenario(
     n_samples = max(t.sample for t in tasks) + 1 if tasks else 0
     used_seed = scenario.seed if seed is None else seed
 
-    if out is None:
-        stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-        out_dir = DEFAULT_RESULTS_ROOT / f"{stamp}-{_slug(scenario.name)}"
-        k = 1
-        while out_dir.exists():
-            out_dir = DEFAULT_RESULTS_ROOT / f"{stamp}-{_slug(scenario.name)}-{k}"
-            k += 1
-    else:
-        out_dir = Path(out)
+    out_dir = default_out_dir(scenario.name) if out is None else Path(out)
     state = {"scenario_sha256": digest, "samples": n_samples, "seed": used_seed}
     done_ids: set[str] = set()
     created = False
