@@ -188,3 +188,17 @@ def test_table_and_compare_commands(serial_run: Path, tmp_path: Path) -> None:
     assert len(diff.stderr.strip().splitlines()) == 1 and "scenario differs" in diff.stderr
     bad = cli("compare", str(serial_run), str(tmp_path / "missing"))
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
+
+
+def test_airframes_command_lists_presets_and_shows_one() -> None:
+    from mfcbench.airframe import PRESETS
+
+    res = cli("airframes")
+    assert res.returncode == 0
+    for name in PRESETS:
+        assert name in res.stdout
+    show = cli("airframes", "--show", "H6", "--params", "firefly")
+    assert show.returncode == 0
+    assert "u_theta" in show.stdout and "rotor 6" in show.stdout
+    bad = cli("airframes", "--show", "X5")
+    assert bad.returncode == 2 and bad.stderr.startswith("error: --show: unknown preset 'X5'")
