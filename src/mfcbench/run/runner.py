@@ -132,13 +132,15 @@ def run_scenario(
     progress: Callable[[int, int], None] | None = None,
 ) -> RunSummary:
     """Simulate every run of a scenario file and write its results folder."""
-    from ..scenario import load_scenario, plan_tasks, scenario_hash
+    from ..scenario import flat_text, load_scenario_sources, plan_tasks, sources_hash
 
     t_start = time.perf_counter()
     path = Path(path)
-    scenario = load_scenario(path)  # raises ScenarioError with file:line:col
-    text = path.read_text()
-    digest = scenario_hash(text)
+    # raises ScenarioError with file:line:col; sources: the file and any base it extends
+    scenario, sources = load_scenario_sources(path)
+    text = sources[0][1]
+    digest = sources_hash(sources)
+    worker_text = flat_text(sources)  # self-contained: remote workers need no other file
     tasks = plan_tasks(scenario, samples=samples, seed=seed)
     n_samples = max(t.sample for t in tasks) + 1 if tasks else 0
     used_seed = scenario.seed if seed is None else seed
@@ -208,7 +210,7 @@ def run_scenario(
 
     try:
         run_batches(
-            text,
+            worker_text,
             path.name,
             jobs,
             executor=executor,
@@ -247,7 +249,13 @@ def run_scenario(
         "schema_version": SCHEMA_VERSION,
         "mfcbench_version": __version__,
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "scenario": {"name": scenario.name, "file": path.name, "sha256": digest, "text": text},
+        "scenario": {
+            "name": scenario.name,
+            "file": path.name,
+            "sha256": digest,
+            "text": text,
+            "sources": [{"file": n, "text": t} for n, t in sources[1:]],
+        },
         "seed": used_seed,
         "samples": n_samples,
         "cases": list(dict.fromkeys(t.case for t in tasks)),

@@ -7,11 +7,14 @@
 
 from .errors import ScenarioError
 from .loader import (
+    flat_text,
     load_scenario,
+    load_scenario_sources,
     loads_scenario,
     scenario_hash,
     scenario_json_schema,
     scenario_summary,
+    sources_hash,
 )
 from .models import Scenario
 from .plan import RunTask, build_spec, plan_tasks, task_seed
@@ -21,11 +24,14 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "build_spec",
+    "flat_text",
     "load_scenario",
+    "load_scenario_sources",
     "loads_scenario",
     "plan_tasks",
     "scenario_hash",
     "scenario_json_schema",
     "scenario_summary",
+    "sources_hash",
     "task_seed",
 ]

@@ -73,9 +73,125 @@ def load_scenario(path: str | PathLike[str]) -> Scenario:
     return loads_scenario(text, filename=name)
 
 
+MAX_EXTENDS_DEPTH = 8
+
+
 def loads_scenario(text: str, filename: str = "<string>") -> Scenario:
-    """Validate scenario YAML text; ``filename`` only labels the messages."""
-    node, data = _parse(text, filename)
+    """Validate scenario YAML text; ``filename`` labels the messages and anchors ``extends``."""
+    return _load(text, filename, [])[0]
+
+
+def load_scenario_sources(path: str | PathLike[str]) -> tuple[Scenario, list[tuple[str, str]]]:
+    """The scenario and every file it is made of, (name, text), the file itself first."""
+    name = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        load_scenario(path)  # raises the usual one-line error
+        raise
+    sources: list[tuple[str, str]] = []
+    scenario = _load(text, name, sources)[0]
+    return scenario, sources
+
+
+def flat_text(sources: list[tuple[str, str]]) -> str:
+    """A single self-contained YAML text for the scenario made of ``sources`` (``extends``
+    resolved): what remote workers parse. A file without ``extends`` is returned as it is."""
+    if len(sources) == 1:
+        return sources[0][1]
+    name, text = sources[0]
+    node = _tree(text, name, [], [])
+    loader = _Loader("")
+    try:
+        data = loader.construct_document(node)
+    finally:
+        loader.dispose()
+    return yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+
+
+def sources_hash(sources: list[tuple[str, str]]) -> str:
+    """sha256 of a scenario: of its text alone, or of every file when it extends others."""
+    if len(sources) == 1:
+        return scenario_hash(sources[0][1])
+    joined = "".join(f"{len(n)}:{n}{len(t)}:{t}" for n, t in sources)
+    return scenario_hash(joined)
+
+
+def _fail_at(node: yaml.Node, path: str, reason: str) -> ScenarioError:
+    mark = node.start_mark
+    name, line, col = mark.name, mark.line + 1, mark.column + 1
+    return ScenarioError(
+        f"{name}:{line}:{col} {path}: {reason}",
+        filename=name,
+        line=line,
+        column=col,
+        path=path,
+        reason=reason,
+    )
+
+
+def _tree(
+    text: str, filename: str, chain: list[str], sources: list[tuple[str, str]]
+) -> yaml.Node | None:
+    """The node tree of a file with ``extends: base.yaml`` resolved: the base's top-level keys,
+    each replaced by the file's own (recursively, at most MAX_EXTENDS_DEPTH files)."""
+    sources.append((filename, text))
+    node, _ = _parse(text, filename)
+    if not isinstance(node, yaml.MappingNode):
+        return node
+    ext = [(k, v) for k, v in node.value if isinstance(k, yaml.ScalarNode) and k.value == "extends"]
+    if not ext:
+        return node
+    value = ext[0][1]
+    if not isinstance(value, yaml.ScalarNode) or not value.value:
+        raise _fail_at(value, "extends", "must be the file name of a base scenario")
+    here = Path(filename).parent if not filename.startswith("<") else Path.cwd()
+    base = (here / value.value).resolve()
+    me = str(Path(filename).resolve()) if not filename.startswith("<") else filename
+    if str(base) in (*chain, me):
+        raise _fail_at(value, "extends", f"cycle: {value.value} extends this file again")
+    if len(chain) + 1 >= MAX_EXTENDS_DEPTH:
+        raise _fail_at(value, "extends", f"more than {MAX_EXTENDS_DEPTH} files deep")
+    try:
+        base_text = base.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = getattr(exc, "strerror", None) or str(exc)
+        raise _fail_at(value, "extends", f"cannot read {value.value} ({why})") from None
+    shown = (
+        str(Path(value.value))
+        if filename.startswith("<")
+        else str(Path(filename).parent / value.value)
+    )
+    base_node = _tree(base_text, shown, [*chain, me], sources)
+    if not isinstance(base_node, yaml.MappingNode):
+        raise _fail_at(value, "extends", f"{value.value} is not a scenario (a YAML mapping)")
+    own = {k.value for k, _ in node.value if isinstance(k, yaml.ScalarNode)}
+    merged = [
+        (k, v)
+        for k, v in base_node.value
+        if not (isinstance(k, yaml.ScalarNode) and (k.value in own or k.value == "extends"))
+    ]
+    merged += [
+        (k, v)
+        for k, v in node.value
+        if not (isinstance(k, yaml.ScalarNode) and k.value == "extends")
+    ]
+    return yaml.MappingNode(
+        tag=node.tag, value=merged, start_mark=node.start_mark, end_mark=node.end_mark
+    )
+
+
+def _load(
+    text: str, filename: str, sources: list[tuple[str, str]]
+) -> tuple[Scenario, list[tuple[str, str]]]:
+    node = _tree(text, filename, [], sources)
+    data = None
+    if node is not None:
+        loader = _Loader("")
+        try:
+            data = loader.construct_document(node)
+        finally:
+            loader.dispose()
     if node is None:
         raise ScenarioError(
             f"{filename}:1:1 scenario: the file is empty (expected a mapping with name, "
@@ -86,7 +202,7 @@ def loads_scenario(text: str, filename: str = "<string>") -> Scenario:
             reason="the file is empty",
         )
     try:
-        return Scenario.model_validate(data)
+        return Scenario.model_validate(data), sources
     except ValidationError as exc:
         raise _scenario_error(exc, node, filename) from None
 
@@ -105,6 +221,7 @@ _Loader.add_implicit_resolver(
 
 def _parse(text: str, filename: str) -> tuple[yaml.Node | None, Any]:
     loader = _Loader(text)
+    loader.name = filename  # marks carry the file: errors from a base file name it
     try:
         node = loader.get_single_node()
         if node is None:
@@ -352,22 +469,25 @@ def _add_hints(entries: list[tuple[Loc, str, bool, int, int]]) -> list[tuple[Loc
 
 def _scenario_error(exc: ValidationError, root: yaml.Node, filename: str) -> ScenarioError:
     entries = []
+    files: list[str] = []
     for loc, reason, is_key in _expand(exc):
         shown, node = _locate_node(root, loc, is_key)
         mark = node.start_mark
         entries.append((shown, reason, is_key, mark.line + 1, mark.column + 1))
+        files.append(mark.name if mark.name and not mark.name.startswith("<") else filename)
     located = []
     for n, ((shown, reason), entry) in enumerate(zip(_add_hints(entries), entries, strict=True)):
-        located.append((entry[3], entry[4], n, format_path(shown), reason))
+        other = files[n] != filename
+        located.append((other, entry[3], entry[4], n, format_path(shown), reason, files[n]))
     located.sort()
-    line, col, _, path, reason = located[0]
+    _, line, col, _, path, reason, where = located[0]
     more = len(located) - 1
-    text = f"{filename}:{line}:{col} {path or 'scenario'}: {reason}"
+    text = f"{where}:{line}:{col} {path or 'scenario'}: {reason}"
     if more:
         text += f" (and {more} more)"
     text = " ".join(text.split())  # one line, whatever the messages contain
     return ScenarioError(
-        text, filename=filename, line=line, column=col, path=path, reason=reason, more=more
+        text, filename=where, line=line, column=col, path=path, reason=reason, more=more
     )
 
 
