@@ -30,6 +30,7 @@ from ..control.layout import (
     CH_Y,
     CH_Z,
     DIFF_ALGEBRAIC,
+    DIFF_EXACT,
     G_DIFF,
     NCS,
     O_CTRL_STEPS,
@@ -257,6 +258,9 @@ def run_batch(
         g_n = ob[O_G]
         tilt = ob[O_TILT_MAX]
         algebraic = int(gains[b, 0, G_DIFF]) == DIFF_ALGEBRAIC
+        oracle = int(gains[b, 0, G_DIFF]) == DIFF_EXACT
+        for k in range(nx):
+            dx[k] = 0.0
         nw_run = min(int(ob[O_WINDOW]), nw) if algebraic else 1
         ref = refs[ref_id[b]]
         np.random.seed(seeds[b])  # noqa: NPY002 (numba: per-thread legacy MT19937)
@@ -307,21 +311,25 @@ def run_batch(
                     if noise_std[b, k] > 0.0:
                         meas[k] += noise_std[b, k] * np.random.standard_normal()  # noqa: NPY002
                 dphi, dth, dpsi = euler_rates(meas, simplified)
-                # oracle accelerations (DIFF_EXACT): truth at t- under the previous command
-                derivatives(x, pb, rot_b, cmd, db, omega_scratch, dx)
-                if simplified:
-                    acc_phi = dx[9]
-                    acc_th = dx[10]
-                    acc_psi = dx[11]
-                else:
-                    eps = 1e-7
-                    for k in range(nx):
-                        xs[k] = x[k] + eps * dx[k]
-                    a1, a2, a3 = euler_rates(x, False)
-                    b1, b2, b3 = euler_rates(xs, False)
-                    acc_phi = (b1 - a1) / eps
-                    acc_th = (b2 - a2) / eps
-                    acc_psi = (b3 - a3) / eps
+                # oracle accelerations (DIFF_EXACT only): truth at t- under the previous command
+                acc_phi = 0.0
+                acc_th = 0.0
+                acc_psi = 0.0
+                if oracle:
+                    derivatives(x, pb, rot_b, cmd, db, omega_scratch, dx)
+                    if simplified:
+                        acc_phi = dx[9]
+                        acc_th = dx[10]
+                        acc_psi = dx[11]
+                    else:
+                        eps = 1e-7
+                        for k in range(nx):
+                            xs[k] = x[k] + eps * dx[k]
+                        a1, a2, a3 = euler_rates(x, False)
+                        b1, b2, b3 = euler_rates(xs, False)
+                        acc_phi = (b1 - a1) / eps
+                        acc_th = (b2 - a2) / eps
+                        acc_psi = (b3 - a3) / eps
                 rk = step
                 # ---- virtual inputs that acted over the last interval --------------------------
                 # eq. (20) at the measured attitude, trapezoid of its start and end values: the
