@@ -107,6 +107,7 @@ def case_facts(data: ReportData, case: str) -> list[tuple[str, str]]:
         ("time step", f"{fmt_num(info.get('dt_s'))} s"),
         ("duration", f"{fmt_num(info.get('duration_s'))} s"),
         ("rotor fault", "none" if fault is None else f"at {fmt_num(fault)} s"),
+        *([("disturbances", str(info["disturbances"]))] if "disturbances" in info else []),
     ]
 
 
@@ -148,7 +149,10 @@ def _find(node: Any, depth: int = 0) -> list[tuple[str, Any]]:
 
 
 def disturbances(data: ReportData) -> str:
-    """The disturbance entries of the scenario text (YAML), or "" when none can be found."""
+    """The disturbance entries of the scenario text (YAML), or "" when none can be found or
+    when every case already describes its own (manifests from mfcbench run)."""
+    if data.cases and all("disturbances" in data.case_info(c) for c in data.cases):
+        return ""
     try:
         tree = yaml.safe_load(str(data.scenario.get("text", "")))
     except yaml.YAMLError:

@@ -97,7 +97,7 @@ def _packages() -> dict[str, str]:
 
 def _case_info(scenario: Any, tasks: list[Any]) -> dict[str, Any]:
     """Airframe geometry, plant and disturbance summary of each case (for reports)."""
-    from ..scenario import build_spec
+    from ..scenario import build_spec, describe_disturbances
 
     info: dict[str, Any] = {}
     for t in tasks:
@@ -114,6 +114,7 @@ def _case_info(scenario: Any, tasks: list[Any]) -> dict[str, Any]:
             "fault_time_s": spec.fault_time_s if math.isfinite(spec.fault_time_s) else None,
             "dt_s": spec.dt_s,
             "duration_s": spec.duration_s,
+            "disturbances": describe_disturbances(scenario.case(t.case_index).disturbances),
         }
     return info
 

@@ -7,6 +7,7 @@
 
 from .errors import ScenarioError
 from .loader import (
+    describe_disturbances,
     flat_text,
     load_scenario,
     load_scenario_sources,
@@ -24,6 +25,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "build_spec",
+    "describe_disturbances",
     "flat_text",
     "load_scenario",
     "load_scenario_sources",

@@ -519,6 +519,11 @@ def _compact(model: _Model, skip: Sequence[str] = ()) -> str:
     return f"{head}({', '.join(parts)})" if head else ", ".join(parts)
 
 
+def describe_disturbances(d: DisturbancesSpec) -> str:
+    """One line: every wind part, force and torque profile, noise, uncertainty and fault."""
+    return _disturbances(d)
+
+
 def _disturbances(d: DisturbancesSpec) -> str:
     if d.is_empty:
         return "none"
