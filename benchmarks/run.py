@@ -17,7 +17,7 @@ def main() -> None:
     r = bench_plant.run()
     print(
         f"plant kernel: cold compile {cold.cold_seconds(cold.PLANT):.2f} s, "
-        f"cache load {r['compile_s']:.2f} s"
+        f"first call here (cache load, or compile if the cache is empty) {r['compile_s']:.2f} s"
     )
     print(
         f"one vehicle, full model, all effects: {r['single_steps_per_s']:,.0f} steps/s "
@@ -30,7 +30,7 @@ def main() -> None:
     s = bench_study.run()
     print(
         f"closed-loop kernel: cold compile {cold.cold_seconds(cold.STUDY):.2f} s, "
-        f"cache load {s['compile_s']:.2f} s"
+        f"first call here {s['compile_s']:.2f} s"
     )
     print(
         "study of 6 controllers x 30 s at 1 kHz, full model, all effects, wind: "
