@@ -159,6 +159,29 @@ def rotor_power(x, rot, n, omega_cmd, motor):
 
 
 @kernel
+def position_channel(kind, ch, g, cs, est, meas, dx, ref, rk, fbar, beta, dtc, g_ff):
+    """Channel x, y or z (ch is also the axis): measured position and velocity, the oracle
+    acceleration dx, and the reference row rk with its derivatives."""
+    return channel_step(
+        kind,
+        ch,
+        g,
+        cs,
+        est,
+        meas[ch],
+        meas[3 + ch],
+        dx[3 + ch],
+        ref[rk, REF_POS + ch],
+        ref[rk, REF_VEL + ch],
+        ref[rk, REF_ACC + ch],
+        fbar,
+        beta,
+        dtc,
+        g_ff,
+    )
+
+
+@kernel
 def fill_estimates(est, ready, ch, weights, buf_y, buf_v, buf_vd, nbuf):
     """est = (ready, F_hat, F_hat_delta) of channel ch from the algebraic windows."""
     if ready:
@@ -370,22 +393,8 @@ def run_batch(
                 # ---- z channel ----------------------------------------------------------
                 beta_z = math.cos(meas[6]) * math.cos(meas[7]) / m_nom
                 fill_estimates(est, ready, CH_Z, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
-                uz = channel_step(
-                    kind,
-                    CH_Z,
-                    gains[b],
-                    cs,
-                    est,
-                    meas[2],
-                    meas[5],
-                    dx[5],
-                    ref[rk, REF_POS + 2],
-                    ref[rk, REF_VEL + 2],
-                    ref[rk, REF_ACC + 2],
-                    -g_n,
-                    beta_z,
-                    dtc,
-                    g_n,
+                uz = position_channel(
+                    kind, CH_Z, gains[b], cs, est, meas, dx, ref, rk, -g_n, beta_z, dtc, g_n
                 )
                 uz_c = min(max(uz, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
                 saturated = uz_c != uz
@@ -393,40 +402,12 @@ def run_batch(
                 # ---- x, y channels (virtual inputs, eq. 20) ----------------------------
                 beta_xy = uz_c / m_nom
                 fill_estimates(est, ready, CH_X, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
-                ux = channel_step(
-                    kind,
-                    CH_X,
-                    gains[b],
-                    cs,
-                    est,
-                    meas[0],
-                    meas[3],
-                    dx[3],
-                    ref[rk, REF_POS],
-                    ref[rk, REF_VEL],
-                    ref[rk, REF_ACC],
-                    0.0,
-                    beta_xy,
-                    dtc,
-                    0.0,
+                ux = position_channel(
+                    kind, CH_X, gains[b], cs, est, meas, dx, ref, rk, 0.0, beta_xy, dtc, 0.0
                 )
                 fill_estimates(est, ready, CH_Y, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
-                uy = channel_step(
-                    kind,
-                    CH_Y,
-                    gains[b],
-                    cs,
-                    est,
-                    meas[1],
-                    meas[4],
-                    dx[4],
-                    ref[rk, REF_POS + 1],
-                    ref[rk, REF_VEL + 1],
-                    ref[rk, REF_ACC + 1],
-                    0.0,
-                    beta_xy,
-                    dtc,
-                    0.0,
+                uy = position_channel(
+                    kind, CH_Y, gains[b], cs, est, meas, dx, ref, rk, 0.0, beta_xy, dtc, 0.0
                 )
                 # ---- desired angles, eq. (21), tilt limit --------------------------------
                 psi_r = ref[rk, REF_YAW]
