@@ -629,14 +629,10 @@ class StepsRef(_Buildable):
         return StepSequence(self.points_m, self.times_s, durations)
 
 
-class CircleRef(_Buildable):
-    """Horizontal circle, counter-clockwise seen from above, started and stopped at rest."""
+class _PeriodicMotion(_Buildable):
+    """Timing shared by the periodic references: a smooth speed ramp, start time, duration."""
 
-    kind: Literal["circle"]
-    center_m: Vec3 = Field(description="centre [m]")
-    radius_m: Pos = Field(description="radius [m]")
     period_s: Pos = Field(description="period at full speed [s]")
-    phase_deg: float = Field(default=0.0, description="start angle [deg]")
     ramp_time_s: Pos | None = Field(
         default=None, description="speed ramp duration [s] (default period)"
     )
@@ -644,6 +640,15 @@ class CircleRef(_Buildable):
     duration_s: Pos | None = Field(
         default=None, description="total motion time [s] (None: forever)"
     )
+
+
+class CircleRef(_PeriodicMotion):
+    """Horizontal circle, counter-clockwise seen from above, started and stopped at rest."""
+
+    kind: Literal["circle"]
+    center_m: Vec3 = Field(description="centre [m]")
+    radius_m: Pos = Field(description="radius [m]")
+    phase_deg: float = Field(default=0.0, description="start angle [deg]")
 
     def build(self) -> PositionReference:
         return Circle(
@@ -657,22 +662,14 @@ class CircleRef(_Buildable):
         )
 
 
-class HelixRef(_Buildable):
+class HelixRef(_PeriodicMotion):
     """Circle plus a constant climb rate after the ramp."""
 
     kind: Literal["helix"]
     center_m: Vec3 = Field(description="centre at the start [m]")
     radius_m: Pos = Field(description="radius [m]")
-    period_s: Pos = Field(description="period at full speed [s]")
     climb_rate_m_s: float = Field(description="vertical speed at full speed [m/s]")
     phase_deg: float = Field(default=0.0, description="start angle [deg]")
-    ramp_time_s: Pos | None = Field(
-        default=None, description="speed ramp duration [s] (default period)"
-    )
-    t0_s: NonNeg = Field(default=0.0, description="start time [s]")
-    duration_s: Pos | None = Field(
-        default=None, description="total motion time [s] (None: forever)"
-    )
 
     def build(self) -> PositionReference:
         return Helix(
@@ -687,21 +684,13 @@ class HelixRef(_Buildable):
         )
 
 
-class LemniscateRef(_Buildable):
+class LemniscateRef(_PeriodicMotion):
     """Figure eight x = a sin(theta), y = b sin(2 theta) about ``center_m``."""
 
     kind: Literal["lemniscate"]
     center_m: Vec3 = Field(description="centre (crossing point) [m]")
     a_m: Pos = Field(description="half width along X_E [m]")
     b_m: Pos = Field(description="half width along Y_E [m]")
-    period_s: Pos = Field(description="period at full speed [s]")
-    ramp_time_s: Pos | None = Field(
-        default=None, description="speed ramp duration [s] (default period)"
-    )
-    t0_s: NonNeg = Field(default=0.0, description="start time [s]")
-    duration_s: Pos | None = Field(
-        default=None, description="total motion time [s] (None: forever)"
-    )
 
     def build(self) -> PositionReference:
         return Lemniscate(
