@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Literal
 
 import numpy as np
@@ -91,12 +91,7 @@ def pack_plant(
     # eq. (19) is the rigid body with u as input: no aerodynamic effect, no motor lag
     effects = plant.effects if plant.model == "full" else Effects.none()
     if effects.motor_dynamics and a.motor_time_constant_s <= 0:
-        effects = Effects(
-            **{
-                **{f.name: getattr(effects, f.name) for f in fields(Effects)},
-                "motor_dynamics": False,
-            }
-        )
+        effects = replace(effects, motor_dynamics=False)
     p = np.zeros(ix.NP)
     p[ix.P_MASS] = a.mass_kg
     p[ix.P_IX], p[ix.P_IY], p[ix.P_IZ] = a.inertia_kgm2

@@ -71,6 +71,20 @@ class _RampedPeriodic(PositionReference):
         return ramp_profile(t, self.t0, self.ramp_time, self.duration)
 
 
+def _on_circle(
+    center: FloatArray, radius: float, theta: StepDerivatives, heights: list[FloatArray]
+) -> PositionDerivatives:
+    """x, y = center + radius (cos theta, sin theta) and its derivatives, with z and its
+    derivatives given (``heights``, orders 0-4)."""
+    out = []
+    for k, ek in enumerate(expi_derivatives(theta)):
+        xy = radius * ek
+        if k == 0:
+            xy = xy + (center[0] + 1j * center[1])
+        out.append(np.column_stack((xy.real, xy.imag, heights[k])))
+    return PositionDerivatives(*out)
+
+
 class Circle(_RampedPeriodic):
     """Horizontal circle p = center + radius (cos theta, sin theta, 0) [m].
 
@@ -104,13 +118,9 @@ class Circle(_RampedPeriodic):
 
     def _evaluate(self, t: FloatArray) -> PositionDerivatives:
         theta = _scaled(self._clock(t), self.omega, self.phase)
-        e = expi_derivatives(theta)
         zero = np.zeros_like(t)
-        out = []
-        for k, ek in enumerate(e):
-            col = np.column_stack((self.radius * ek.real, self.radius * ek.imag, zero))
-            out.append(col + self.center if k == 0 else col)
-        return PositionDerivatives(*out)
+        heights = [zero + self.center[2]] + [zero] * 4
+        return _on_circle(self.center, self.radius, theta, heights)
 
 
 class Helix(_RampedPeriodic):
@@ -152,14 +162,7 @@ class Helix(_RampedPeriodic):
         clock = self._clock(t)
         theta = _scaled(clock, self.omega, self.phase)
         height = _scaled(clock, self.climb_rate, float(self.center[2]))
-        e = expi_derivatives(theta)
-        out = []
-        for k, ek in enumerate(e):
-            z = self.radius * ek
-            if k == 0:
-                z = z + (self.center[0] + 1j * self.center[1])
-            out.append(np.column_stack((z.real, z.imag, height[k])))
-        return PositionDerivatives(*out)
+        return _on_circle(self.center, self.radius, theta, list(height))
 
 
 class Lemniscate(_RampedPeriodic):

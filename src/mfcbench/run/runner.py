@@ -192,7 +192,6 @@ def run_scenario(
     finished = len(done_ids)
     if progress:
         progress(finished, len(tasks))
-    n_rotors_of: dict[str, int] = {}
 
     def on_result(outp: BatchOutput) -> None:
         nonlocal simulate_s, finished
@@ -200,7 +199,6 @@ def run_scenario(
         for run_id, m, hist in zip(outp.run_ids, outp.metrics, outp.histories, strict=True):
             if hist is not None:
                 n_rot = hist.shape[1] - len(history_columns(0))
-                n_rotors_of[run_id] = n_rot
                 write_history(out_dir / "histories" / f"{run_id}.npz", history_columns(n_rot), hist)
             write_json(out_dir / "parts" / f"{run_id}.json", {"metrics": m})
             finished += 1

@@ -229,9 +229,9 @@ def run_batch(
     out_hist,
 ):
     """Simulate B closed-loop runs. Shapes: p (B, NP); rot, rot_fault (B, nmax, NRC); x0 (B, nx);
-    gains (B, 6, NG); opts (B, NO); alg_w (B, 2, NW); pinv (B, 2, nmax, 4) and null
-    (B, 2, nmax, k) and theta (B, 2, 4, nmax)
-    for the healthy [0] and fault [1] mixers of the nominal airframe; sig_lo,
+    gains (B, 6, NG); opts (B, NO); alg_w (B, 2, NW); pinv (B, 2, nmax, 4), null and null3
+    (B, 2, nmax, k) and theta (B, 2, 4, nmax) for the healthy [0] and fault [1] mixers of the
+    nominal airframe (Mixer.pinv, .null, .null3, .theta); sig_lo,
     sig_hi (B, nmax) limits on Omega^2; refs (R, nsteps + 1, NREF); ref_id (B,); dist (B, K, ND)
     at the controller rate; noise_std, noise_bias (B, 12); seeds (B,); lim (B, NL);
     out_metrics (B, NM); out_hist (B, rows, NH_FIXED + nmax)."""
@@ -248,7 +248,6 @@ def run_batch(
     dx = np.empty(nx)
     meas = np.empty(12)
     cmd = np.zeros(max(nmax, 4))
-    cmd_prev = np.zeros(max(nmax, 4))
     omega_scratch = np.empty(nmax)
     alloc_work = np.empty((4, nmax))
     omega_cmd = np.empty(nmax)
@@ -353,7 +352,6 @@ def run_batch(
                         acc_phi = (b1 - a1) / eps
                         acc_th = (b2 - a2) / eps
                         acc_psi = (b3 - a3) / eps
-                rk = step
                 # ---- virtual inputs that acted over the last interval --------------------------
                 # eq. (20) at the measured attitude, trapezoid of its start and end values: the
                 # estimates F_hat must not absorb the lag of the attitude loop (it would close a
@@ -394,7 +392,7 @@ def run_batch(
                 beta_z = math.cos(meas[6]) * math.cos(meas[7]) / m_nom
                 fill_estimates(est, ready, CH_Z, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                 uz = position_channel(
-                    kind, CH_Z, gains[b], cs, est, meas, dx, ref, rk, -g_n, beta_z, dtc, g_n
+                    kind, CH_Z, gains[b], cs, est, meas, dx, ref, step, -g_n, beta_z, dtc, g_n
                 )
                 uz_c = min(max(uz, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
                 saturated = uz_c != uz
@@ -403,14 +401,14 @@ def run_batch(
                 beta_xy = uz_c / m_nom
                 fill_estimates(est, ready, CH_X, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                 ux = position_channel(
-                    kind, CH_X, gains[b], cs, est, meas, dx, ref, rk, 0.0, beta_xy, dtc, 0.0
+                    kind, CH_X, gains[b], cs, est, meas, dx, ref, step, 0.0, beta_xy, dtc, 0.0
                 )
                 fill_estimates(est, ready, CH_Y, alg_w[b], buf_y, buf_v, buf_vd, nbuf)
                 uy = position_channel(
-                    kind, CH_Y, gains[b], cs, est, meas, dx, ref, rk, 0.0, beta_xy, dtc, 0.0
+                    kind, CH_Y, gains[b], cs, est, meas, dx, ref, step, 0.0, beta_xy, dtc, 0.0
                 )
                 # ---- desired angles, eq. (21), tilt limit --------------------------------
-                psi_r = ref[rk, REF_YAW]
+                psi_r = ref[step, REF_YAW]
                 spr = math.sin(psi_r)
                 cpr = math.cos(psi_r)
                 phi_r = math.asin(min(1.0, max(-1.0, ux * spr - uy * cpr)))
@@ -485,8 +483,8 @@ def run_batch(
                             dpsi,
                             acc_psi,
                             psi_r,
-                            ref[rk, REF_YAW_RATE],
-                            ref[rk, REF_YAW_ACC],
+                            ref[step, REF_YAW_RATE],
+                            ref[step, REF_YAW_ACC],
                             (ix_n - iy_n) / iz_n * dphi * dth,
                             1.0 / iz_n,
                             dtc,
@@ -521,7 +519,6 @@ def run_batch(
                 cs[CH_THETA, S_U_PREV] = u[2]
                 cs[CH_PSI, S_U_PREV] = u[3]
                 for i in range(nmax):
-                    cmd_prev[i] = cmd[i]
                     cmd[i] = omega_cmd[i]
                 # ---- control metrics --------------------------------------------------------
                 for k4i in range(4):
