@@ -32,6 +32,7 @@ from .figures import (
     render_context,
 )
 from .formats import Table
+from .svgcompact import compact_svg
 from .verdict import case_table, headline, pivot_table, ranking, ranking_lines
 
 __all__ = ["SORT_SCRIPT", "render_html", "svg_figure", "write_html"]
@@ -117,8 +118,6 @@ openTarget();
 _METADATA = re.compile(r"\s*<metadata>.*?</metadata>", re.DOTALL)
 _TAG = re.compile(r"<[^>]+>")
 _IDS = re.compile(r'(\bid="|url\(#|href="#)([^")]+)')
-_PATH_D = re.compile(r'(<path\b[^>]*?\bd=")([^"]*)(")')
-_NUMBER = re.compile(r"-?\d+\.\d+")
 
 
 def _prefix_ids(svg: str, prefix: str) -> str:
@@ -126,53 +125,24 @@ def _prefix_ids(svg: str, prefix: str) -> str:
     return _TAG.sub(lambda m: _IDS.sub(lambda k: f"{k[1]}{prefix}{k[2]}", m[0]), svg)
 
 
-_POLYLINE = re.compile(r"M -?[\d.]+ -?[\d.]+(?: L -?[\d.]+ -?[\d.]+)+")
-_G_ID = re.compile(r'<g id="([^"]+)"')
-
-
-def _tenths(text: str) -> int:
-    return round(float(text) * 10.0)
-
-
-def _fmt_tenths(v: int) -> str:
-    sign = "-" if v < 0 else ""
-    q, r = divmod(abs(v), 10)
-    return f"{sign}{q}.{r}" if r else f"{sign}{q}"
-
-
-def _compact_d(d: str) -> str:
-    """Coordinates rounded to 0.1 pt (0.035 mm, far below a screen or print dot); a polyline
-    (M then only L) written with relative steps ("M x y l dx dy dx dy ..."), computed from the
-    rounded points so that nothing drifts."""
-    d = " ".join(d.split())
-    if _POLYLINE.fullmatch(d):
-        nums = [_tenths(v) for v in re.findall(r"-?[\d.]+", d)]
-        xs, ys = nums[0::2], nums[1::2]
-        steps = " ".join(
-            f"{_fmt_tenths(xs[i] - xs[i - 1])} {_fmt_tenths(ys[i] - ys[i - 1])}"
-            for i in range(1, len(xs))
-        )
-        return f"M{_fmt_tenths(xs[0])} {_fmt_tenths(ys[0])}l{steps}"
-    return _NUMBER.sub(lambda m: _fmt_tenths(_tenths(m[0])), d)
-
-
-def _compact(svg: str) -> str:
-    """Smaller inline SVG with the same drawing: compact path data, and no ids on groups that
-    nothing refers to (matplotlib names every group)."""
-    svg = _PATH_D.sub(lambda m: m[1] + _compact_d(m[2]) + m[3], svg)
-    used = set(re.findall(r'(?:url\(#|href="#)([^")]+)', svg))
-    return _G_ID.sub(lambda m: f'<g id="{m[1]}"' if m[1] in used else "<g", svg)
+def short_key(fig_key: str) -> str:
+    """The prefix of a figure's ids and classes in the page: its key with each word after the
+    first shortened to its initial ("c5-inputs" -> "c5i"; figure kinds differ in their
+    initials, and a test checks that the ids of a page are unique)."""
+    return re.sub(r"[^\w]", "_", re.sub(r"-([A-Za-z])[A-Za-z]*", r"\1", fig_key))
 
 
 def svg_markup(fig_key: str, caption: str, build: object) -> str:
-    """A figure as inline SVG markup (no XML prolog, no metadata, ids salted by its key)."""
+    """A figure as inline SVG markup (no XML prolog, no metadata, ids and classes prefixed
+    by its short key)."""
     with render_context(f"mfcbench-{fig_key}"):
         fig = build()  # type: ignore[operator]
         buf = io.StringIO()
         fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})
     text = buf.getvalue()
     text = _METADATA.sub("", text[text.index("<svg") :], count=1)
-    text = _prefix_ids(_compact(text), f"{fig_key}-")
+    short = short_key(fig_key)
+    text = _prefix_ids(compact_svg(text, short), f"{short}-")
     label = escape(caption, quote=True)
     return text.replace("<svg ", f'<svg role="img" aria-label="{label}" ', 1).strip()
 

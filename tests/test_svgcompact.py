@@ -1,0 +1,97 @@
+"""Compact inline SVG: the same points, fewer bytes."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from mfcbench.report.svgcompact import PATH_DECIMALS, compact_d, compact_svg
+
+_TOKEN = re.compile(r"[A-Za-z]|-?(?:\d+\.?\d*|\.\d+)")
+_ARITY = {"m": 2, "l": 2, "q": 4, "c": 6, "z": 0}
+
+
+def absolute(d: str) -> list[tuple[str, list[float]]]:
+    """An independent reader of SVG path data (absolute and relative M L Q C Z with implicit
+    repetition): (command, absolute coordinates) per segment."""
+    tokens = _TOKEN.findall(d)
+    out: list[tuple[str, list[float]]] = []
+    x = y = 0.0
+    sx = sy = 0.0
+    cmd = ""
+    i = 0
+    while i < len(tokens):
+        if tokens[i].isalpha():
+            cmd = tokens[i]
+            i += 1
+            if cmd in "zZ":
+                out.append(("Z", []))
+                x, y = sx, sy
+                continue
+        n = _ARITY[cmd.lower()]
+        vals = [float(v) for v in tokens[i : i + n]]
+        i += n
+        rel = cmd.islower()
+        pts = [v + ((x if j % 2 == 0 else y) if rel else 0.0) for j, v in enumerate(vals)]
+        out.append((cmd.upper(), pts))
+        x, y = pts[-2], pts[-1]
+        if cmd in "Mm":
+            sx, sy = x, y
+            cmd = "l" if rel else "L"
+    return out
+
+
+def test_relative_path_has_the_rounded_points() -> None:
+    d = (
+        "M 84.04 392.0 L 84.44 333.0 L 85.0 359.5 L 86.1 -12.46 z "
+        "M 10 10 C 11.111 12.222 13.333 14.444 15.555 16.666 Q 17.77 18.88 19.99 20.01 L 1 1"
+    )
+    got = absolute(compact_d(d))
+    want = [
+        (c, [round(v * 10**PATH_DECIMALS) / 10**PATH_DECIMALS for v in p]) for c, p in absolute(d)
+    ]
+    assert [c for c, _ in got] == [c for c, _ in want]
+    for (_, p), (_, q) in zip(got, want, strict=True):
+        assert p == pytest.approx(q, abs=1e-9)
+
+
+def test_points_on_a_straight_run_and_repeats_are_dropped_turns_kept() -> None:
+    # (1,0) and (2,0) lie on the way from (0,0) to (3,0); (3,0) repeats; (2,0) after (3,0)
+    # turns back and must stay, as must the lone zero-length subpath (a dot with round caps)
+    d = "M 0 0 L 1 0 L 2 0 L 3 0 L 3 0 L 2 0 L 2 5 M 7 7 L 7 7"
+    pts = [tuple(p) for _, p in absolute(compact_d(d))]
+    assert pts == [(0, 0), (3, 0), (2, 0), (2, 5), (7, 7), (7, 7)]
+
+
+def test_decimals_and_short_syntax() -> None:
+    out = compact_d("M 0.123456 -0.987654 L 100.05 -200.04 L 0.5 0.5")
+    numbers = re.findall(r"-?[\d.]+", out)
+    assert all(len(n.split(".")[1]) <= PATH_DECIMALS for n in numbers if "." in n)
+    # no separator before a minus sign, no leading zero, no trailing ".0"
+    assert out == "M.1-1l99.9-199-99.5 200.5"
+    assert compact_d("M 1 1 A 2 2 0 0 1 3 3") == "M 1 1 A 2 2 0 0 1 3 3"  # not matplotlib's
+
+
+def test_svg_styles_become_classes_and_ids_stay_resolved() -> None:
+    svg = (
+        '<svg xmlns="http://www.w3.org/2000/svg"><defs><style type="text/css">'
+        "*{stroke-linecap: butt}</style></defs>\n"
+        '  <g id="figure_1">\n'
+        '   <g id="line2d_1"><path d="M 0 0 L 1.23456 1" clip-path="url(#p0a)" '
+        'style="fill: none; stroke-opacity: 0.28"/>\n'
+        '   <path d="M 0 1 L 2 2" clip-path="url(#p0a)" style="fill: none; stroke-opacity: 0.28"/>'
+        '</g>\n  </g>\n <text x="1.23456" y="2" style="font-size: 7px" '
+        'transform="rotate(-0 1.23456 2)"> a b </text>'
+        '<defs><clipPath id="p0a"><rect x="0.004" y="0" width="10.2649" height="5"/>'
+        "</clipPath></defs></svg>"
+    )
+    out = compact_svg(svg, "k0")
+    assert out.count('class="k0_0"') == 2 and ".k0_0{fill: none; stroke-opacity: 0.28}" in out
+    assert 'style="font-size: 7px"' in out  # used once: kept inline
+    assert "figure_1" not in out and "<g>" not in out
+    assert "rotate" not in out and 'x="1.2"' in out and 'width="10.3"' in out
+    assert "> a b </text>" in out  # text keeps its spaces
+    ids = re.findall(r'\bid="([^"]+)"', out)
+    assert ids and set(re.findall(r"url\(#([^)]+)\)", out)) <= set(ids)
+    assert out.count("clip-path=") == 1  # both paths in one clipped group
