@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
 import os
@@ -37,6 +38,7 @@ from mfcbench.report.formats import Column, Table, column_format
 from mfcbench.report.html import SORT_SCRIPT
 from mfcbench.report.pdf import pdf_outline
 from mfcbench.report.style import envelope
+from mfcbench.report.svgcompact import ATTR_DECIMALS, PATH_DECIMALS
 from mfcbench.report.tables import confidence_table
 from mfcbench.report.verdict import (
     case_table,
@@ -199,6 +201,24 @@ def test_compare_with_itself_is_clean(results: Path) -> None:
     assert "No regression" in format_comparison(c, "md")
     doc = json.loads(format_comparison(c, "json"))
     assert doc["exit_code"] == 0 and len(doc["rows"]) == len(c.rows)
+
+
+def test_compare_with_its_gzipped_baseline_is_exact(results: Path, tmp_path: Path) -> None:
+    base = tmp_path / "baseline"  # as `make baseline` writes it
+    base.mkdir()
+    shutil.copy(results / "manifest.json", base)
+    (base / "metrics.csv.gz").write_bytes(gzip.compress((results / "metrics.csv").read_bytes()))
+    assert RunDir(base).complete() and not (base / "metrics.csv").exists()
+    pd.testing.assert_frame_equal(RunDir(base).metrics, RunDir(results).metrics)
+    c = compare_runs(RunDir(base), RunDir(results))
+    assert c.exit_code == 0 and c.rows
+    f = c.frame()
+    same = (f["baseline"] == f["candidate"]) | (f["baseline"].isna() & f["candidate"].isna())
+    assert same.all() and (f["change"].fillna(0.0) == 0.0).all()
+    # a damaged compressed baseline is bad input, named
+    (base / "metrics.csv.gz").write_bytes(b"\x1f\x8b\x08\x00garbage")
+    with pytest.raises(CompareError, match=r"metrics\.csv\.gz: cannot read"):
+        compare_runs(RunDir(base), RunDir(results))
 
 
 def test_compare_flags_ten_percent_worse_ise(results: Path, tmp_path: Path) -> None:
@@ -391,6 +411,20 @@ def test_html_svg_ids_unique_and_resolved(html_report: Path) -> None:
     assert text.count("<svg ") == n_fig
     # every case is collapsible, with its figures inside
     assert text.count('<details class="case" id="case-') == len(CASES)
+
+
+def test_html_figures_are_compact_vectors(html_report: Path) -> None:
+    text = html_report.read_text(encoding="utf-8")
+    paths = re.findall(r'<path\b[^>]*\bd="([^"]*)"', text)
+    assert len(paths) > 200
+    numbers = [n for d in paths for n in re.findall(r"[\d.]+", d)]
+    assert max(len(n.partition(".")[2]) for n in numbers) <= PATH_DECIMALS
+    assert sum("l" in d for d in paths) > 0.8 * len(paths)  # relative polylines
+    places = re.findall(r'\s(?:x|y|width|height)="-?[\d]*\.?(\d*)"', text)
+    assert places and max(len(p) for p in places) <= ATTR_DECIMALS
+    # a bound per case (its four time-history figures, its Monte Carlo figure, its table)
+    # over the page's fixed part; matplotlib's plain SVG of the same figures is twice as big
+    assert len(text.encode()) < 60_000 + 120_000 * len(CASES)
 
 
 def test_reports_are_byte_identical(

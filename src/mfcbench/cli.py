@@ -433,7 +433,7 @@ def _resolve_run_dir(run_dir: Path | None) -> Path:
     if not run_dir.is_dir():
         raise fail(f"{run_dir}: no such results folder")
     if not RunDir(run_dir).complete():
-        raise fail(f"{run_dir}: not a complete results folder (no manifest.json/metrics.csv)")
+        raise fail(f"{run_dir}: not a complete results folder (no manifest.json/metrics.csv[.gz])")
     try:
         RunDir(run_dir).manifest  # noqa: B018 - read to check
     except ResultsError as exc:

@@ -147,7 +147,8 @@ def load(run_dir: RunDir | str | Path) -> ReportData:
     rd = run_dir if isinstance(run_dir, RunDir) else RunDir(Path(run_dir))
     if not rd.complete():
         raise ResultsError(
-            f"{rd.path}: not a complete results folder (needs manifest.json and metrics.csv)"
+            f"{rd.path}: not a complete results folder (needs manifest.json and metrics.csv "
+            "or metrics.csv.gz)"
         )
     manifest = rd.manifest
     metrics = rd.metrics
@@ -156,7 +157,7 @@ def load(run_dir: RunDir | str | Path) -> ReportData:
     for i, key in enumerate(keys):
         if key not in listed:
             raise ResultsError(
-                f"{rd.path / 'metrics.csv'}: line {i + 2}: case {key[0]!r}, controller "
+                f"{rd.metrics_path}: line {i + 2}: case {key[0]!r}, controller "
                 f"{key[1]!r}, sample {key[2]} is no run of manifest.json"
             )
     runs = pd.DataFrame(

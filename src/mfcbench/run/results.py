@@ -3,6 +3,7 @@
     <run dir>/
       manifest.json          schema version, versions, scenario text and hash, seeds, runs, timings
       metrics.csv            tidy: case, controller, sample, channel, metric, value
+                             (or metrics.csv.gz, the same text gzip-compressed: baselines)
       parts/<run_id>.json    per-run metric rows, written as each batch finishes (for --resume)
       histories/<run_id>.npz columnar time histories (one array per column, decimated)
 
@@ -17,6 +18,7 @@ import math
 import os
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -220,9 +222,16 @@ class RunDir:
         return check_manifest(read_json_file(path), path)
 
     @property
+    def metrics_path(self) -> Path:
+        """metrics.csv, or metrics.csv.gz when only that exists (committed baselines)."""
+        plain = self.path / "metrics.csv"
+        packed = self.path / "metrics.csv.gz"
+        return packed if not plain.exists() and packed.exists() else plain
+
+    @property
     def metrics(self) -> pd.DataFrame:
         """Tidy metrics, value NaN for diverged runs (their flag rows keep 1.0 and the time)."""
-        path = self.path / "metrics.csv"
+        path = self.metrics_path
         try:
             if not path.is_file():
                 raise _bad(path, "missing" if not path.exists() else "not a regular file")
@@ -234,8 +243,10 @@ class RunDir:
                 keep_default_na=False,
                 na_values={"value": ["", "NaN", "nan"], "sample": [""]},
             )
-        except OSError as exc:
+        except OSError as exc:  # gzip.BadGzipFile is an OSError
             raise _bad(path, f"cannot read ({exc.strerror or exc})") from None
+        except (EOFError, zlib.error) as exc:
+            raise _bad(path, f"cannot read (damaged gzip data: {exc})") from None
         except (ValueError, UnicodeDecodeError, pd.errors.ParserError) as exc:
             # EmptyDataError is a ValueError
             raise _bad(path, f"not a metrics table ({str(exc).splitlines()[0][:80]})") from None
@@ -260,4 +271,4 @@ class RunDir:
         return pd.DataFrame(self.manifest["runs"])
 
     def complete(self) -> bool:
-        return (self.path / "metrics.csv").exists() and (self.path / "manifest.json").exists()
+        return self.metrics_path.exists() and (self.path / "manifest.json").exists()
