@@ -23,7 +23,7 @@ import os
 import re
 import stat
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -294,8 +294,9 @@ def _check_nesting(text: str, filename: str) -> None:
         loader.dispose()
 
 
-def _check_keys(node: yaml.Node) -> None:
-    """Every mapping key is a string (a `~:` or `1:` key is no field name)."""
+def _mappings(node: yaml.Node) -> Iterator[yaml.MappingNode]:
+    """Every mapping node under ``node``, once each (aliases make the tree a graph), depth
+    first; the values of a mapping are visited after it."""
     stack = [node]
     visited: set[int] = set()
     while stack:
@@ -304,16 +305,22 @@ def _check_keys(node: yaml.Node) -> None:
             continue
         visited.add(id(n))
         if isinstance(n, yaml.MappingNode):
-            for key, value in n.value:
-                merge = key.tag == "tag:yaml.org,2002:merge"
-                if not merge and (not isinstance(key, yaml.ScalarNode) or key.tag != _STR_TAG):
-                    raise yaml.MarkedYAMLError(
-                        problem=f"a key must be a field name (got {_node_kind(key)})",
-                        problem_mark=key.start_mark,
-                    )
-                stack.append(value)
+            yield n
+            stack.extend(value for _, value in n.value)
         elif isinstance(n, yaml.SequenceNode):
             stack.extend(n.value)
+
+
+def _check_keys(node: yaml.Node) -> None:
+    """Every mapping key is a string (a `~:` or `1:` key is no field name)."""
+    for n in _mappings(node):
+        for key, _ in n.value:
+            merge = key.tag == "tag:yaml.org,2002:merge"
+            if not merge and (not isinstance(key, yaml.ScalarNode) or key.tag != _STR_TAG):
+                raise yaml.MarkedYAMLError(
+                    problem=f"a key must be a field name (got {_node_kind(key)})",
+                    problem_mark=key.start_mark,
+                )
 
 
 def _parse(text: str, filename: str) -> tuple[yaml.Node | None, Any]:
@@ -367,27 +374,17 @@ def _parse(text: str, filename: str) -> tuple[yaml.Node | None, Any]:
 
 def _check_duplicates(node: yaml.Node) -> None:
     """Refuse duplicate keys (safe_load would silently keep the last one)."""
-    stack = [node]
-    visited: set[int] = set()
-    while stack:
-        n = stack.pop()
-        if id(n) in visited:
-            continue
-        visited.add(id(n))
-        if isinstance(n, yaml.MappingNode):
-            first: dict[str, yaml.Node] = {}
-            for key, value in n.value:
-                if isinstance(key, yaml.ScalarNode) and key.value != "<<":
-                    if key.value in first:
-                        line = first[key.value].start_mark.line + 1
-                        raise yaml.MarkedYAMLError(
-                            problem=f"duplicate key {key.value!r} (first at line {line})",
-                            problem_mark=key.start_mark,
-                        )
-                    first[key.value] = key
-                stack.append(value)
-        elif isinstance(n, yaml.SequenceNode):
-            stack.extend(n.value)
+    for n in _mappings(node):
+        first: dict[str, yaml.Node] = {}
+        for key, _ in n.value:
+            if isinstance(key, yaml.ScalarNode) and key.value != "<<":
+                if key.value in first:
+                    line = first[key.value].start_mark.line + 1
+                    raise yaml.MarkedYAMLError(
+                        problem=f"duplicate key {key.value!r} (first at line {line})",
+                        problem_mark=key.start_mark,
+                    )
+                first[key.value] = key
 
 
 # --- errors: pydantic location -> YAML node, message -> plain words ---------------------------
