@@ -598,6 +598,20 @@ def test_clicking_a_header_sorts_the_rows_in_chromium(
 # ---- PDF -----------------------------------------------------------------------------------------
 
 
+def test_pdf_path_coordinates_have_the_chosen_decimals(pdf_report: Path) -> None:
+    from pypdf import PdfReader
+
+    from mfcbench.report.pdf import PDF_PATH_DECIMALS
+
+    ops = []
+    for page in PdfReader(pdf_report).pages:
+        text = page.get_contents().get_data().decode("latin-1")  # type: ignore[union-attr]
+        ops += re.findall(r"^((?:-?[\d.]+ )+)[mlc]$", text, re.MULTILINE)
+    assert len(ops) > 1000  # the curves of the figures
+    places = [len(n.partition(".")[2]) for op in ops for n in op.split()]
+    assert max(places) <= PDF_PATH_DECIMALS
+
+
 def test_pdf_outline_follows_folder_content(results: Path, tmp_path: Path) -> None:
     titles = [t for t, _ in pdf_outline(load(results)).sections]
     assert titles[0] == "Verdict"

@@ -13,11 +13,14 @@ dates or random identifiers, so two PDFs of the same folder are byte-identical.
 from __future__ import annotations
 
 import io
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
-from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib import _path
+from matplotlib.backends.backend_pdf import Op, PdfFile, PdfPages, Verbatim
 from matplotlib.figure import Figure
 from pypdf import PdfReader, PdfWriter
 
@@ -272,13 +275,39 @@ def _add_outline(pdf: bytes, sections: list[tuple[str, int]]) -> bytes:
     return buf.getvalue()
 
 
+PDF_PATH_DECIMALS = 2  # path coordinates [pt] (0.0035 mm; matplotlib writes 6 decimals)
+
+
+@contextmanager
+def path_precision(decimals: int = PDF_PATH_DECIMALS) -> Iterator[None]:
+    """matplotlib's PDF writer with path coordinates to ``decimals`` decimals of a point
+    instead of six (the same call as ``PdfFile.pathOperations``, its precision changed): the
+    curves' digits are most of a report's PDF and beyond a printer's resolution."""
+    original = PdfFile.__dict__["pathOperations"]
+
+    def operations(
+        path: Any, transform: Any, clip: Any = None, simplify: Any = None, sketch: Any = None
+    ) -> list[Any]:
+        codes = [Op.moveto.value, Op.lineto.value, b"", Op.curveto.value, Op.closepath.value]
+        text = _path.convert_to_string(  # type: ignore[attr-defined]
+            path, transform, clip, simplify, sketch, decimals, codes, True
+        )
+        return [Verbatim(text)]
+
+    PdfFile.pathOperations = staticmethod(operations)  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        PdfFile.pathOperations = original  # type: ignore[method-assign]
+
+
 def write_pdf(run_dir: RunDir | str | Path, out_path: str | Path) -> Path:
     """Write the PDF report of a complete results folder to ``out_path``."""
     data = load(run_dir)
     out = Path(out_path)
     outline = pdf_outline(data)
     buf = io.BytesIO()
-    with render_context(), PdfPages(buf, metadata=PDF_METADATA) as pdf:
+    with render_context(), path_precision(), PdfPages(buf, metadata=PDF_METADATA) as pdf:
         for build in outline.pages:
             pdf.savefig(build())
     data_out = _add_outline(buf.getvalue(), outline.sections)

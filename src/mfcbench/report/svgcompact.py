@@ -34,7 +34,7 @@ ATTR_DECIMALS = 1  # positions and sizes outside paths [pt]
 _SCALE = 10**PATH_DECIMALS
 _TOKEN = re.compile(r"[A-Za-z]|[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 _ARITY = {"M": 2, "L": 2, "Q": 4, "C": 6, "Z": 0}
-_PATH_D = re.compile(r'(<path\b[^>]*?\bd=")([^"]*)(")')
+_PATH_D = re.compile(r'(<path\b(?![^>]*\btransform=)[^>]*?\bd=")([^"]*)(")')
 _TAG = re.compile(r"<[^>]+>")
 _LONG_NUMBER = re.compile(rf"-?\d+\.\d{{{ATTR_DECIMALS + 1},}}")
 _POSITION = re.compile(r'(\s(?:x|y|width|height|transform)=")([^"]*)"')
@@ -50,8 +50,11 @@ _MARKER_GROUP = re.compile(r"<g\b([^>]*)>((?:\s*<use\b[^>]*/>)+)\s*</g>")
 _CLIPPED = re.compile(r'<(?:path|use)\b[^>]*?( clip-path="[^"]*")[^>]*/>')
 
 
-def _num(v: int) -> str:
-    """A rounded coordinate (in units of 10^-PATH_DECIMALS pt) as short SVG number text."""
+def _num(v: int, integer: bool = False) -> str:
+    """A rounded coordinate (in units of 10^-PATH_DECIMALS pt) as short SVG number text, in
+    points or (``integer``) in those units."""
+    if integer:
+        return str(v)
     sign = "-" if v < 0 else ""
     q, r = divmod(abs(v), _SCALE)
     if not r:
@@ -60,11 +63,11 @@ def _num(v: int) -> str:
     return f"{sign}{q}.{frac}" if q else f"{sign}.{frac}"
 
 
-def _join(values: list[int]) -> str:
+def _join(values: list[int], integer: bool = False) -> str:
     """Numbers separated by a space, none before a minus sign."""
     out = ""
     for v in values:
-        t = _num(v)
+        t = _num(v, integer)
         out += t if not out or t[0] == "-" else " " + t
     return out
 
@@ -122,13 +125,17 @@ def _simplify(segs: list[tuple[str, list[int]]]) -> list[tuple[str, list[int]]]:
     return out
 
 
-def compact_d(d: str) -> str:
+def compact_d(d: str, integer: bool = False) -> str:
     """Path data rounded to PATH_DECIMALS and written relatively (see the module docstring);
-    unchanged when it is not matplotlib's plain absolute path syntax."""
+    unchanged when it is not matplotlib's plain absolute path syntax. ``integer``: in whole
+    units of 10^-PATH_DECIMALS pt (for a path drawn with ``transform="scale(...)"``)."""
     segs = _parse(d)
     if segs is None:
         return d
-    segs = _simplify(segs)
+    return _write(_simplify(segs), integer)
+
+
+def _write(segs: list[tuple[str, list[int]]], integer: bool) -> str:
     parts: list[str] = []
     x = y = 0
     start = (0, 0)
@@ -143,10 +150,10 @@ def compact_d(d: str) -> str:
         letter = "M" if k == 0 else cmd.lower()
         if (letter == last and letter != "m") or (letter == "l" and last == "m"):
             # implicit repetition (pairs after a relative moveto are relative linetos)
-            body = _join(rel)
+            body = _join(rel, integer)
             parts[-1] += body if body[0] == "-" else " " + body
         else:
-            parts.append(letter + _join(rel))
+            parts.append(letter + _join(rel, integer))
         last = letter
         x, y = v[-2], v[-1]
         if cmd == "M":
@@ -285,9 +292,40 @@ def _group_clips(svg: str) -> str:
     return "".join(out)
 
 
+_LONG_PATH = re.compile(r'<path d="([^"]{400,})"((?: clip-path="[^"]*")?) style="([^"]*)"/>')
+_SCALED_STYLE = re.compile(r"(stroke-width|stroke-dasharray|stroke-dashoffset):([^;]*)")
+_UNSCALED_STYLE = re.compile(r"^(?:\s*(?:fill|stroke(?:-[a-z]+)?|opacity|fill-opacity):[^;]*;?)*$")
+
+
+def _scale_style(m: re.Match[str]) -> str:
+    values = re.sub(
+        r"[\d.]+(?:e[-+]?\d+)?", lambda v: f"{float(v[0]) * _SCALE:.6g}", m[2], flags=re.I
+    )
+    return f"{m[1]}:{values}"
+
+
+def _integer_path(m: re.Match[str]) -> str:
+    """A long path (a curve of data) in whole units of 10^-PATH_DECIMALS pt under
+    ``scale(...)``: no decimal point in its numbers. Stroke width and dashes are scaled by the
+    inverse, and its clip path moves to a group (a clip path takes the user space of the element
+    that refers to it, which the transform would change)."""
+    d, clip, style = m[1], m[2], m[3]
+    segs = _parse(d)
+    if segs is None or not _UNSCALED_STYLE.match(style):
+        return m[0]
+    style = _SCALED_STYLE.sub(_scale_style, style)
+    if "stroke-width" not in style:
+        style += f"; stroke-width: {_SCALE}"  # the initial value, 1 user unit
+    path = (
+        f'<path transform="scale({_num(1)})" d="{_write(_simplify(segs), True)}" style="{style}"/>'
+    )
+    return f"<g{clip}>{path}</g>" if clip else path
+
+
 def compact_svg(svg: str, prefix: str) -> str:
     """``svg`` (matplotlib's output) with the same drawing in fewer bytes (module docstring);
     ``prefix`` starts the names of the classes it introduces."""
+    svg = _LONG_PATH.sub(_integer_path, svg)
     svg = _PATH_D.sub(lambda m: m[1] + compact_d(m[2]) + m[3], svg)
     svg = _IDENTITY_ROTATE.sub("", svg)
     svg = _TAG.sub(_round_tag, svg)
