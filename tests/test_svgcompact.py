@@ -95,3 +95,23 @@ def test_svg_styles_become_classes_and_ids_stay_resolved() -> None:
     ids = re.findall(r'\bid="([^"]+)"', out)
     assert ids and set(re.findall(r"url\(#([^)]+)\)", out)) <= set(ids)
     assert out.count("clip-path=") == 1  # both paths in one clipped group
+
+
+def test_long_data_path_in_whole_tenths_under_scale() -> None:
+    pts = [(round(i * 0.73, 6), round((i % 2) * 3.31 + 50.0, 6)) for i in range(80)]
+    d = "M " + " L ".join(f"{x:.6f} {y:.6f}" for x, y in pts)
+    style = "fill: none; stroke: #0072b2; stroke-dasharray: 4.44,1.11; stroke-width: 0.7"
+    svg = (
+        '<svg><defs><style type="text/css">*{}</style></defs>'
+        f'<path d="{d}" clip-path="url(#p1)" style="{style}"/>'
+        '<defs><clipPath id="p1"><rect x="0" y="0" width="60" height="60"/></clipPath></defs>'
+        "</svg>"
+    )
+    out = compact_svg(svg, "k")
+    m = re.search(r'<g clip-path="url\(#(\w+)\)"><path transform="scale\(\.1\)" d="([^"]*)"', out)
+    assert m and f'id="{m[1]}"' in out  # the clip on a group, in the unscaled user space
+    assert "." not in m[2]
+    got = [v / 10 for _, p in absolute(m[2]) for v in p]
+    assert got == pytest.approx([round(v * 10) / 10 for p in pts for v in p])
+    # line width and dashes in the scaled user space: the same on the page
+    assert "stroke-width: 7" in out and "stroke-dasharray: 44.4,11.1" in out
