@@ -1,6 +1,8 @@
 """Cost per simulation step of the sensor and estimation stages (one core), without the plant
 and the controller: IMU at 1 kHz (the simulation rate), motion capture at 200 Hz with 5 ms
-latency and its yaw, then each estimator. The closed-loop target (>= 0.5 million steps/s with
+latency and its yaw, then each estimator, its estimate read every 5 ms (the study's controller
+period: the closed loop asks the estimator for xhat at the controller samples). The closed-loop
+target (>= 0.5 million steps/s with
 IMU + motion capture + EKF) leaves these stages well under 1 us per step.
 
 Prints ns/step, the best of several repetitions of a 20 s trajectory (process time, so that
@@ -33,6 +35,7 @@ from mfcbench.sensors.config import (
 from mfcbench.sensors.stage import sensors_init, sensors_step
 
 DT = 1e-3
+OUT_EVERY = 5  # steps between two reads of the estimate (controller period 5 ms)
 
 
 @numba.njit(cache=False, nogil=True)
@@ -52,7 +55,7 @@ def _stages(truth, dt, sp, ep, depth_s, depth_e, xinit, reps):  # type: ignore[n
         estimator_init(ep, es, eb, xinit, xhat)
         for k in range(truth.shape[0]):
             sensors_step(k, k * dt, truth[k], sp, ss, ring, meas, fresh, stamp)
-            estimator_step(k, meas, fresh, stamp, ep, es, eb, xhat)
+            estimator_step(k, meas, fresh, stamp, ep, es, eb, xhat, k % OUT_EVERY == 0)
         acc += xhat[0]
     return acc
 

@@ -390,8 +390,16 @@ def rk4_step(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega):
     k1..k4, xs: scratch (nx,); omega (n,): scratch left holding the last stage's rotor speeds.
     Separate 1-D arrays, no views: slicing inside the step loop costs
     reference-count traffic that halves the speed."""
-    nx = x.shape[0]
     derivatives(x, p, rot, cmd, dist, omega, k1)
+    rk4_from_k1(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega)
+
+
+@kernel
+def rk4_from_k1(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega):
+    """:func:`rk4_step` after its first stage: k1 (nx,) already holds dx/dt at x under cmd and
+    dist (e.g. computed for the accelerometer at this step), read only. Same arithmetic, so the
+    step equals rk4_step bit for bit."""
+    nx = x.shape[0]
     for k in range(nx):
         xs[k] = x[k] + 0.5 * dt * k1[k]
     derivatives(xs, p, rot, cmd, dist, omega, k2)

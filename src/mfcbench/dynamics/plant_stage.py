@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from .._jit import leaf_kernel
-from ..sim.contracts import NEED_SPF, T_ACC, T_EUL_ACC, T_POWER, T_SPF
+from ..sim.contracts import NEED_ACC, NEED_SPF, T_ACC, T_EUL_ACC, T_POWER, T_SPF
 from .attitude import euler_to_rot, quat_to_rot
 from .indices import (
     EFFECT_MOTOR,
@@ -31,7 +31,7 @@ from .indices import (
     X_QUAT,
     X_VEL,
 )
-from .model import derivatives, rk4_step
+from .model import derivatives, rk4_from_k1, rk4_step
 from .truth import euler_accel, truth_into
 
 __all__ = ["plant_accelerations", "plant_held_thrust", "plant_step", "plant_truth"]
@@ -63,12 +63,11 @@ def plant_truth(x, p, rot, omega_in, dist, omega_scratch, dx, truth, rotor):
 
 @leaf_kernel
 def plant_accelerations(x, p, rot, omega_in, dist, need, omega_scratch, dx, truth):
-    """Accelerations at x under the held command: truth[T_ACC] (R_E) [m/s^2] and
-    truth[T_EUL_ACC] (eq. 3 differentiated) [rad/s^2]; with NEED_SPF also the specific force
-    R^T (a + g e3) in R_B [m/s^2] (what an accelerometer measures)."""
+    """dx = dx/dt at x under the held command, and what ``need`` asks for: with NEED_ACC the
+    accelerations truth[T_ACC] (R_E) [m/s^2] and truth[T_EUL_ACC] (eq. 3 differentiated)
+    [rad/s^2], with NEED_SPF the specific force R^T (a + g e3) in R_B [m/s^2] (what an
+    accelerometer measures)."""
     derivatives(x, p, rot, omega_in, dist, omega_scratch, dx)
-    for k in range(3):
-        truth[T_ACC + k] = dx[X_VEL + k]
     if need & NEED_SPF:
         # R from the state itself (the quaternion: no trigonometry), f = R^T (a + g e3)
         if int(p[P_MODEL]) == MODEL_SIMPLIFIED:
@@ -85,6 +84,10 @@ def plant_accelerations(x, p, rot, omega_in, dist, need, omega_scratch, dx, trut
         truth[T_SPF] = r00 * ax + r10 * ay + r20 * az
         truth[T_SPF + 1] = r01 * ax + r11 * ay + r21 * az
         truth[T_SPF + 2] = r02 * ax + r12 * ay + r22 * az
+    if not need & NEED_ACC:
+        return
+    for k in range(3):
+        truth[T_ACC + k] = dx[X_VEL + k]
     a1, a2, a3 = euler_accel(truth, p, dx)
     truth[T_EUL_ACC] = a1
     truth[T_EUL_ACC + 1] = a2
@@ -92,9 +95,15 @@ def plant_accelerations(x, p, rot, omega_in, dist, need, omega_scratch, dx, trut
 
 
 @leaf_kernel
-def plant_step(x, dt, p, rot, omega_in, dist, k1, k2, k3, k4, xs, omega_scratch):
-    """One RK4 step of eqs. (1)-(10) or (19) with omega_in and dist held (in place)."""
-    rk4_step(x, dt, p, rot, omega_in, dist, k1, k2, k3, k4, xs, omega_scratch)
+def plant_step(x, dt, p, rot, omega_in, dist, have_dx, dx, k1, k2, k3, k4, xs, omega_scratch):
+    """One RK4 step of eqs. (1)-(10) or (19) with omega_in and dist held (in place). With
+    ``have_dx``, dx already holds dx/dt at x under the same omega_in, dist and rotor table
+    (:func:`plant_accelerations` at this step, before any of them changed): the step's first
+    stage reuses it (bit for bit the same step, one right-hand side fewer)."""
+    if have_dx:
+        rk4_from_k1(x, dt, p, rot, omega_in, dist, dx, k2, k3, k4, xs, omega_scratch)
+    else:
+        rk4_step(x, dt, p, rot, omega_in, dist, k1, k2, k3, k4, xs, omega_scratch)
 
 
 @leaf_kernel

@@ -209,6 +209,27 @@ def _scalar_update(es, i0, h0, h1, h2, innov, r):
 
 
 @leaf_kernel
+def _unit_update(es, i0, innov, r):
+    """:func:`_scalar_update` for h = e_i0 (a measurement of one error state): the same
+    numbers (the products by 1 and 0 left out) for a third of the work of P H^T."""
+    n = NX_ERR
+    c = ES_COV
+    for i in range(n):
+        es[_PH + i] = es[c + i * n + i0]
+    s = es[_PH + i0] + r
+    y = innov - es[_DX + i0]
+    inv = 1.0 / s
+    for i in range(n):
+        es[_DX + i] += es[_PH + i] * inv * y
+    for i in range(n):
+        ki = es[_PH + i] * inv
+        for j in range(i, n):
+            v = es[c + i * n + j] - ki * es[_PH + j]
+            es[c + i * n + j] = v
+            es[c + j * n + i] = v
+
+
+@leaf_kernel
 def _inject(es):
     for i in range(3):
         es[ES_P + i] += es[_DX + i]
@@ -227,18 +248,18 @@ def _inject(es):
 @leaf_kernel
 def ekf_fuse_position(ep, es, px, py, pz):
     _begin(ep, es)
-    _scalar_update(es, 0, 1.0, 0.0, 0.0, px - es[ES_P], ep[E_R_POS])
-    _scalar_update(es, 1, 1.0, 0.0, 0.0, py - es[ES_P + 1], ep[E_R_POS + 1])
-    _scalar_update(es, 2, 1.0, 0.0, 0.0, pz - es[ES_P + 2], ep[E_R_POS + 2])
+    _unit_update(es, 0, px - es[ES_P], ep[E_R_POS])
+    _unit_update(es, 1, py - es[ES_P + 1], ep[E_R_POS + 1])
+    _unit_update(es, 2, pz - es[ES_P + 2], ep[E_R_POS + 2])
     _inject(es)
 
 
 @leaf_kernel
 def ekf_fuse_velocity(ep, es, vx, vy, vz):
     _begin(ep, es)
-    _scalar_update(es, 3, 1.0, 0.0, 0.0, vx - es[ES_V], ep[E_R_VEL])
-    _scalar_update(es, 4, 1.0, 0.0, 0.0, vy - es[ES_V + 1], ep[E_R_VEL + 1])
-    _scalar_update(es, 5, 1.0, 0.0, 0.0, vz - es[ES_V + 2], ep[E_R_VEL + 2])
+    _unit_update(es, 3, vx - es[ES_V], ep[E_R_VEL])
+    _unit_update(es, 4, vy - es[ES_V + 1], ep[E_R_VEL + 1])
+    _unit_update(es, 5, vz - es[ES_V + 2], ep[E_R_VEL + 2])
     _inject(es)
 
 
@@ -259,5 +280,5 @@ def ekf_fuse_heading(ep, es, yaw):
 @leaf_kernel
 def ekf_fuse_baro(ep, es, z):
     _begin(ep, es)
-    _scalar_update(es, 2, 1.0, 0.0, 0.0, z - es[ES_P + 2], ep[E_R_BARO])
+    _unit_update(es, 2, z - es[ES_P + 2], ep[E_R_BARO])
     _inject(es)

@@ -83,7 +83,9 @@ ES_KF = 277
 ES_SCRATCH = 286  # 225 scratch for the covariance product
 ES_ACOMP = 511  # complementary: 3 low-passed acceleration estimate in R_E [m/s^2]
 ES_VPREV = 514  # complementary: 3 output velocity at the previous IMU sample [m/s]
-NES = 517
+ES_OUT_RESET = 517  # EKF: 1.0 when a fusion since the last output requires the output state to
+#   restart from the horizon state
+NES = 518
 
 # --- buffers eb (NSENS, depth, EB_W): slot step % depth ----------------------------------------
 # eb[S_IMU]: IMU samples (gyro 3, acc 3) keyed by their step; complementary: also the world

@@ -56,7 +56,7 @@ def replay_kernel(
     estimator_init(ep, es, eb, xinit, xhat)
     for k in range(truth.shape[0]):
         sensors_step(k, k * dt, truth[k], sp, ss, ring, meas, fresh, stamp)
-        estimator_step(k, meas, fresh, stamp, ep, es, eb, xhat)
+        estimator_step(k, meas, fresh, stamp, ep, es, eb, xhat, True)
         o_meas[k] = meas
         o_fresh[k] = fresh
         o_stamp[k] = stamp

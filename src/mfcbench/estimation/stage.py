@@ -5,7 +5,9 @@ Contract (per run, every simulation step, after the sensor stage):
   writes xhat (NXH,) (:mod:`mfcbench.estimation.layout`): position, velocity (R_E), Euler angles,
          body rates, Euler rates (eq. 3 at the estimate); m, m/s, rad, rad/s
   keeps  ep (NEP,) parameters, es (NES,) filter state, eb (NSENS, depth, EB_W) buffers
-  rate   complementary and EKF: at every IMU delivery (other steps repeat the last estimate);
+  rate   complementary and EKF: the filter at every IMU delivery; xhat is written only at the
+         steps the caller asks for it (``out``: the controller samples in the closed loop),
+         where it is the estimate at that step (other steps leave xhat as it was);
          ideal (EST_IDEAL): nothing here, the loop's ideal estimator writes xhat.
 
 Delayed measurements (complementary position filter and EKF): the filter runs on a fusion
@@ -14,7 +16,9 @@ Delivered samples wait in eb until the horizon reaches their time of validity, w
 fused after the prediction to that IMU sample (so exactly at their stamp when the IMU runs at
 the simulation rate, else at the first IMU sample at or after it). The current-time output is
 the horizon state propagated with the buffered IMU samples: recomputed from the horizon after
-each fusion (EKF), or shifted by the exact linear correction (complementary). This is the
+each fusion (EKF, when the output is asked for: the same strapdown steps on the same samples as
+when it is propagated at every step, so the same numbers for fewer steps), or shifted by the
+exact linear correction (complementary). This is the
 delayed-horizon scheme of PX4's EKF2 (ECL), equivalent to re-propagating a filter from the stamp
 (a filter fed the same samples without delay reaches the same state once the sample has arrived)
 at the price of delaying the low-latency sensors' corrections to the horizon; the covariance is
@@ -38,7 +42,7 @@ from ..sensors.layout import (
     S_IMU,
     S_POS,
 )
-from .attitude import rot_from_quat
+from .attitude import euler_from_quat, rot_from_quat
 from .complementary import cf_heading, cf_imu, cf_init, cf_kf_predict, cf_kf_update
 from .ekf import (
     ekf_fuse_baro,
@@ -66,6 +70,7 @@ from .layout import (
     EB_STEP,
     EB_VAL,
     EB_VALID,
+    EB_YAW,
     ES_BA,
     ES_BG,
     ES_GYRO,
@@ -73,6 +78,7 @@ from .layout import (
     ES_LAST_IMU,
     ES_OP,
     ES_OQ,
+    ES_OUT_RESET,
     ES_OUT_STEP,
     ES_OV,
     ES_P,
@@ -98,7 +104,8 @@ def estimator_init(ep, es, eb, xinit, xhat):
         es[i] = 0.0
     for s in range(eb.shape[0]):
         for j in range(eb.shape[1]):
-            eb[s, j, EB_VALID] = 0.0
+            for w in range(eb.shape[2]):
+                eb[s, j, w] = 0.0
     for i in range(NXH):
         xhat[i] = xinit[i]
     for i in range(3):
@@ -123,8 +130,9 @@ def _stamp_step(t, dt):
 
 
 @leaf_kernel
-def estimator_step(step, meas, fresh, stamp, ep, es, eb, xhat):
-    """Estimate at simulation step ``step`` from this step's sensor deliveries."""
+def estimator_step(step, meas, fresh, stamp, ep, es, eb, xhat, out):
+    """Estimate at simulation step ``step`` from this step's sensor deliveries; with ``out``
+    write it into xhat."""
     kind = int(ep[E_KIND])
     if kind == EST_IDEAL:
         return
@@ -158,6 +166,11 @@ def estimator_step(step, meas, fresh, stamp, ep, es, eb, xhat):
                 (ks - int(es[ES_OUT_STEP])) * dt,
             )
             es[ES_OUT_STEP] = ks
+        elif not ekf:
+            # a sample the output already holds (the run's first): its yaw is the output's
+            # (the heading correction of a sample stamped then compares with it)
+            _, _, yaw0 = euler_from_quat(es[ES_OQ], es[ES_OQ + 1], es[ES_OQ + 2], es[ES_OQ + 3])
+            row[EB_YAW] = yaw0
     if fresh[S_POS] > 0.5:
         ks = _stamp_step(stamp[S_POS], dt)
         row = eb[S_POS, ks % depth]
@@ -241,7 +254,12 @@ def estimator_step(step, meas, fresh, stamp, ep, es, eb, xhat):
                     cf_kf_update(es, 2, False, row[EB_VAL], ep[E_R_BARO], ahead)
     # ---- current-time output -----------------------------------------------------------------
     if ekf:
-        if updated or int(es[ES_OUT_STEP]) < int(es[ES_H_STEP]):
+        if updated:
+            es[ES_OUT_RESET] = 1.0
+        if not out:
+            return
+        if es[ES_OUT_RESET] > 0.5 or int(es[ES_OUT_STEP]) < int(es[ES_H_STEP]):
+            es[ES_OUT_RESET] = 0.0
             for i in range(3):
                 es[ES_OP + i] = es[ES_P + i]
                 es[ES_OV + i] = es[ES_V + i]
@@ -269,6 +287,8 @@ def estimator_step(step, meas, fresh, stamp, ep, es, eb, xhat):
             )
             es[ES_OUT_STEP] = kn
     # ---- xhat ----------------------------------------------------------------------------------
+    if not out:
+        return
     for i in range(3):
         xhat[XH_POS + i] = es[ES_OP + i]
         xhat[XH_VEL + i] = es[ES_OV + i]

@@ -59,7 +59,11 @@ from .position import position_init, position_sample
 @leaf_kernel
 def due(step, period):
     """True when a sample instant n * period (in steps, period >= 1) falls in (step - 1, step]
-    (1e-9 absorbs the rounding of instants that fall on a step)."""
+    (1e-9 absorbs the rounding of instants that fall on a step). A whole period takes the
+    same decision by one integer remainder."""
+    whole = int(period)
+    if whole == period:
+        return step % whole == 0
     return math.floor(step / period + 1e-9) != math.floor((step - 1) / period + 1e-9)
 
 

@@ -3,16 +3,28 @@
 A :class:`RunSpec` is one closed-loop simulation: plant, the nominal airframe the controller
 believes, the controller, the reference, and the disturbance arrays. :func:`simulate_runs`
 packs a list of them into one batch (rotor tables padded to the largest airframe), calls the
-staged loop :func:`mfcbench.sim.loop.run_batch`, and returns one :class:`RunResult` per spec.
+staged loop :func:`mfcbench.sim.loop.run_batch` (numba, nogil) on chunks of runs from a pool
+of threads, and returns one :class:`RunResult` per spec.
+
+Threads: every run is simulated from its own seed with its own scratch, whatever else is in its
+chunk, so the results are bit for bit the same for any thread count, chunking and batch
+composition (tested).
 """
 
 from __future__ import annotations
 
 import math
+import os
+import sys
+import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any
 
+import numba
 import numpy as np
 from numba import NumbaExperimentalFeatureWarning
 from numpy.typing import NDArray
@@ -24,7 +36,7 @@ from ..control.config import ControllerConfig, pack_controller
 from ..control.plugin import NNOM
 from ..control.plugin_config import PackedPlugin, PluginControllerConfig
 from ..control.plugin_stage import STATUS_BAD_CMD, null_step
-from ..control.registry import PluginError, capture_unraisable
+from ..control.registry import PluginError
 from ..dynamics import indices as ix
 from ..dynamics.plant import Plant, initial_state, pack_plant
 from ..estimation import layout as EL
@@ -48,7 +60,7 @@ from ..sensors.config import SensorSuite, pack_sensors, period_steps, ring_depth
 from . import contracts as C
 from .loop import run_batch
 
-__all__ = ["RunResult", "RunSpec", "history_columns", "simulate_runs"]
+__all__ = ["RunResult", "RunSpec", "default_threads", "history_columns", "simulate_runs"]
 
 
 @dataclass
@@ -159,9 +171,25 @@ def _sampled_reference(spec: RunSpec) -> NDArray[np.float64]:
     return np.ascontiguousarray(spec.reference.sample(t).as_array())
 
 
-def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
-    """Simulate every run in one kernel call; runs may differ in everything but the step
-    count per history row (the history array is padded to the longest run)."""
+def default_threads() -> int:
+    """The thread count of ``simulate_runs(..., threads=None)``: every core numba may use,
+    ``numba.config.NUMBA_NUM_THREADS`` (the environment variable NUMBA_NUM_THREADS, else the
+    number of CPUs), at least 1."""
+    n = int(getattr(numba.config, "NUMBA_NUM_THREADS", 0) or os.cpu_count() or 1)
+    return max(n, 1)
+
+
+def simulate_runs(specs: Sequence[RunSpec], *, threads: int | None = None) -> list[RunResult]:
+    """Simulate every run, one kernel call per chunk of runs; runs may differ in everything but
+    the step count per history row (the history array is padded to the longest run).
+
+    threads: how many threads simulate the batch in this process (the compiled loop releases
+    the GIL); None: :func:`default_threads` (every core). 1 runs the whole batch in one call on
+    the calling thread. The results do not depend on it (nor on the batch's size or order)."""
+    if threads is None:
+        threads = default_threads()
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads must be a whole number >= 1 or None (got {threads!r})")
     if not specs:
         return []
     nmax = max(s.plant.airframe.n_rotors for s in specs)
@@ -174,7 +202,8 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
         out: list[RunResult | None] = [None] * len(specs)
         for group in dict.fromkeys(keys):
             idx = [i for i, k in enumerate(keys) if k == group]
-            for i, r in zip(idx, simulate_runs([specs[i] for i in idx]), strict=True):
+            group_specs = [specs[i] for i in idx]
+            for i, r in zip(idx, simulate_runs(group_specs, threads=threads), strict=True):
                 out[i] = r
         return [r for r in out if r is not None]
     n_steps = steps[0]
@@ -191,7 +220,8 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
                 failures[b] = str(exc)
         if failures:
             ok = [b for b in range(nb) if b not in failures]
-            flown = dict(zip(ok, simulate_runs([specs[b] for b in ok]), strict=True))
+            flown_specs = [specs[b] for b in ok]
+            flown = dict(zip(ok, simulate_runs(flown_specs, threads=threads), strict=True))
             return [flown[b] if b in flown else _failed(specs[b], failures[b]) for b in range(nb)]
     windows = max(max(s.controller.window for s in specs), 3)
     p = np.zeros((nb, ix.NP))
@@ -340,8 +370,9 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
     first = next((q for q in plugs if q is not None), None)
     step_fn = first.compiled.step if first is not None else null_step()
     out_status = np.zeros(nb, dtype=np.int64)
-    with capture_unraisable() as caught:
-        _call_loop(
+    caught = _call_loop(
+        threads,
+        (
             p,
             rot,
             rot_fault,
@@ -372,7 +403,8 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
             plug_state0,
             plug_nominal,
             out_status,
-        )
+        ),
+    )
     reasons = _failure_reasons(specs, plugs, out_status, out_metrics, caught)
     results = []
     for b, s in enumerate(specs):
@@ -384,12 +416,67 @@ def simulate_runs(specs: Sequence[RunSpec]) -> list[RunResult]:
     return results
 
 
-def _call_loop(*args: object) -> None:
-    """The staged loop (first-class function arguments are an experimental numba feature: its
-    warning is not for our users)."""
-    with warnings.catch_warnings():
+# run_batch's arguments that are not per run (first axis not the batch): the sampled references
+# (indexed by ref_id) and the plug-in's compiled step
+_SHARED_ARGS = (13, 25)
+
+
+def _chunks(nb: int, threads: int) -> list[tuple[int, int]]:
+    """Contiguous chunks of runs [i0, i1): one for one thread, else about four per thread
+    (threads take the next chunk when done, which balances runs that stop early)."""
+    if threads <= 1 or nb <= 1:
+        return [(0, nb)]
+    size = max(1, -(-nb // (4 * threads)))
+    return [(i, min(i + size, nb)) for i in range(0, nb, size)]
+
+
+def _call_loop(threads: int, args: tuple[Any, ...]) -> list[str]:
+    """The staged loop over the batch, in chunks of runs on ``threads`` threads (a run's numbers
+    do not depend on its chunk: each run seeds numba's per-thread generator and resets its
+    scratch). Returns the messages of the exceptions raised inside plug-in steps, in run order
+    (numba reports them as unraisable, in the thread that ran the run)."""
+    nb = int(args[0].shape[0])
+    chunks = _chunks(nb, threads)
+    caught: list[list[str]] = [[] for _ in range(len(chunks) + 1)]  # per chunk, then others
+    local = threading.local()
+
+    def one(c: int) -> None:
+        i0, i1 = chunks[c]
+        part = tuple(a if k in _SHARED_ARGS else a[i0:i1] for k, a in enumerate(args))
+        local.chunk = c
+        try:
+            run_batch(*part)
+        finally:
+            local.chunk = None
+
+    def hook(info: Any) -> None:
+        exc = info.exc_value
+        c = getattr(local, "chunk", None)
+        caught[c if c is not None else len(chunks)].append(
+            f"{type(exc).__name__}: {exc}" if exc is not None else "exception"
+        )
+
+    with _unraisable_hook(hook), warnings.catch_warnings():
+        # first-class function arguments are an experimental numba feature: its warning is
+        # not for our users
         warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
-        run_batch(*args)
+        if len(chunks) == 1:
+            one(0)
+        else:
+            with ThreadPoolExecutor(max_workers=min(threads, len(chunks))) as pool:
+                for f in [pool.submit(one, c) for c in range(len(chunks))]:
+                    f.result()
+    return [m for part in caught for m in part]
+
+
+@contextmanager
+def _unraisable_hook(hook: Callable[[Any], None]) -> Iterator[None]:
+    previous = sys.unraisablehook
+    sys.unraisablehook = hook
+    try:
+        yield
+    finally:
+        sys.unraisablehook = previous
 
 
 def _plugin_entry(spec: RunSpec) -> str:

@@ -85,6 +85,7 @@ from .contracts import (
     LEVEL_THRUST_ATTITUDE,
     NDIAG,
     NEED_ACC,
+    NEED_SPF,
     NMEAS,
     NSENS,
     NT,
@@ -302,25 +303,40 @@ def run_batch(
         t1 = 0.0
         row = 0
         diverged = False
+        # phases of the step counter (step % ctrl_steps, step % spf_steps, (step + 1) %
+        # stride) kept as counters: no integer division per step
+        c_phase = 0
+        s_phase = 0
+        h_phase = 1 % stride
+        j = -1
         for step in range(nsteps):
             t = step * dt
-            sample = step % ctrl_steps == 0
-            j = step // ctrl_steps
+            sample = c_phase == 0
+            c_phase += 1
+            if c_phase == ctrl_steps:
+                c_phase = 0
             if sample:
+                j += 1  # = step // ctrl_steps
                 db[:] = dist[b, j]
             # ---- plant accelerations on request (oracle differentiator, IMU) ---------------
-            spf = spf_steps > 0 and step % spf_steps == 0
+            spf = spf_steps > 0 and s_phase == 0
+            s_phase += 1
+            if s_phase == spf_steps:
+                s_phase = 0
+            # dx = dx/dt at x under omega_in, db: the RK4 step below reuses it as its first
+            # stage while omega_in, db and the rotor table stay as they are
+            have_dx = False
             if (oracle and sample) or spf:
-                plant_accelerations(
-                    x, pb, rot_b, omega_in, db, need if spf else 0, omega_scratch, dx, truth
-                )
+                want = (NEED_ACC if oracle and sample else 0) | (NEED_SPF if spf else 0)
+                plant_accelerations(x, pb, rot_b, omega_in, db, want, omega_scratch, dx, truth)
+                have_dx = True
             # ---- sensors and estimator --------------------------------------------------------
             if est_ideal:
                 ideal_measure(step, ideal_steps, t, truth, std_b, bias_b, meas, fresh, stamp)
                 ideal_estimate(meas, fresh, small_angle, xhat)
             else:
                 sensors_step(step, t, truth, sp_b, ss, ring, meas, fresh, stamp)
-                estimator_step(step, meas, fresh, stamp, ep_b, es, eb, xhat)
+                estimator_step(step, meas, fresh, stamp, ep_b, es, eb, xhat, sample)
             if oracle and sample:
                 oracle_accelerations(truth, xhat)
             if sample:
@@ -447,6 +463,7 @@ def run_batch(
             # ---- actuators --------------------------------------------------------------------
             if due or da > 0:
                 actuators_stage(step, da, omega_cmd, pb, aring, omega_in)
+                have_dx = False
             # ---- errors at t = 0 (for the trapezoid) ------------------------------------------
             if step == 0:
                 tracking_errors(truth, ref, 0, diag, e_prev)
@@ -461,7 +478,10 @@ def run_batch(
             if not faulted and t + 0.5 * dt >= lim[b, L_T_FAULT]:
                 faulted = True
                 rot_b = rot_fault[b]
-            plant_step(x, dt, pb, rot_b, omega_in, db, k1, k2, k3, k4, xs, omega_scratch)
+                have_dx = False
+            plant_step(
+                x, dt, pb, rot_b, omega_in, db, have_dx, dx, k1, k2, k3, k4, xs, omega_scratch
+            )
             t1 = (step + 1) * dt
             finite = plant_truth(x, pb, rot_b, omega_in, db, omega_scratch, dx, truth, rotor)
             # ---- metrics on the true state ----------------------------------------------------
@@ -473,7 +493,11 @@ def run_batch(
             step_response_update(
                 sr, steps_b, n_ev, t1, truth[T_POS], truth[T_POS + 1], truth[T_POS + 2], band
             )
-            if (step + 1) % stride == 0 and row < out_hist.shape[1]:
+            at_row = h_phase == 0
+            h_phase += 1
+            if h_phase == stride:
+                h_phase = 0
+            if at_row and row < out_hist.shape[1]:
                 write_history(
                     out_hist,
                     b,
