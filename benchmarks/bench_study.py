@@ -47,11 +47,11 @@ def specs(duration: float) -> list[RunSpec]:
 
 def run() -> dict[str, float]:
     t0 = time.perf_counter()
-    simulate_runs(specs(0.5))
+    simulate_runs(specs(0.5), threads=1)
     compile_s = time.perf_counter() - t0
     study = specs(30.0)
     t0 = time.perf_counter()
-    results = simulate_runs(study)
+    results = simulate_runs(study, threads=1)
     wall = time.perf_counter() - t0
     steps = sum(s.n_steps for s in study)
     diverged = sum(int(r.metrics[M_DIVERGED] > 0.5) for r in results)

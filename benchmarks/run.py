@@ -46,10 +46,14 @@ def main() -> None:
     )
     c = bench_closed_loop.run()
     print(
-        "closed loop with IMU + motion capture + EKF (same study): "
+        "closed loop with IMU + motion capture + EKF (same study), per core (CPU time, 1 thread): "
         f"{c['ekf_steps_per_s']:,.0f} steps/s against {c['ideal_steps_per_s']:,.0f} with ideal "
         f"sensing (target {bench_closed_loop.TARGET:,} steps/s per core), "
-        f"diverged runs: {c['diverged']:.0f}"
+        f"diverged runs: {c['diverged']:.0f}; load average {c['load_avg']:.1f}"
+    )
+    print(
+        "  the same EKF study on 2 threads (simulate_runs(..., threads=2)): "
+        f"{c['ekf_2threads_wall_steps_per_s']:,.0f} steps/s wall"
     )
     for name, ns in bench_sensing.run().items():
         print(f"sensing stages (IMU 1 kHz, Vicon, mocap yaw), {name}: {ns:.0f} ns/step")

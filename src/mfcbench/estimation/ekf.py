@@ -148,22 +148,36 @@ def ekf_propagate_cov(ep, es):
             es[m + (6 + i) * n + j] = acc2
         for i in range(9, n):
             es[m + i * n + j] = es[c + i * n + j]
-    # P = M F^T: upper triangle from the sparse rows of F, mirrored (P is symmetric)
+    # P = M F^T: upper triangle from the sparse rows of F, mirrored (P is symmetric); one loop
+    # per block of columns (the rows of F: dp, dv, dtheta, then the identity of the biases)
     for i in range(n):
         row = m + i * n
-        for j in range(i, n):
+        for j in range(i, 3):
+            v = es[row + j] + T * es[row + 3 + j]
+            es[c + i * n + j] = v
+            es[c + j * n + i] = v
+        for j in range(max(i, 3), 6):
+            a = ES_ACC_A + 3 * (j - 3)
+            bb = ES_ACC_B + 3 * (j - 3)
             v = es[row + j]
-            if j < 3:
-                v += T * es[row + 3 + j]
-            elif j < 6:
-                a = 3 * (j - 3)
-                for k in range(3):
-                    v += es[ES_ACC_A + a + k] * es[row + 6 + k]
-                    v += es[ES_ACC_B + a + k] * es[row + 12 + k]
-            elif j < 9:
-                a = 3 * (j - 6)
-                for k in range(3):
-                    v += es[ES_ACC_B + a + k] * es[row + 9 + k]
+            v += es[a] * es[row + 6]
+            v += es[bb] * es[row + 12]
+            v += es[a + 1] * es[row + 7]
+            v += es[bb + 1] * es[row + 13]
+            v += es[a + 2] * es[row + 8]
+            v += es[bb + 2] * es[row + 14]
+            es[c + i * n + j] = v
+            es[c + j * n + i] = v
+        for j in range(max(i, 6), 9):
+            bb = ES_ACC_B + 3 * (j - 6)
+            v = es[row + j]
+            v += es[bb] * es[row + 9]
+            v += es[bb + 1] * es[row + 10]
+            v += es[bb + 2] * es[row + 11]
+            es[c + i * n + j] = v
+            es[c + j * n + i] = v
+        for j in range(max(i, 9), n):
+            v = es[row + j]
             es[c + i * n + j] = v
             es[c + j * n + i] = v
     for i in range(3):

@@ -14,28 +14,30 @@ from .layout import RG_STAMP, RG_VAL, RG_VALID
 
 
 @leaf_kernel
-def ring_slot(ring, s, step, taken, t):
-    """Open this step's slot of sensor s: mark it taken (stamp t [s]) or empty; returns the
-    slot index, whose ring[s, slot, RG_VAL:] the sampling kernel then fills."""
-    slot = step % ring.shape[1]
+def ring_slot(ring, s, slot, taken, t):
+    """Open this step's slot (``step % depth``, computed once per step by the caller) of sensor
+    s: mark it taken (stamp t [s]) or empty; the sampling kernel then fills ring[s, slot,
+    RG_VAL:]."""
     ring[s, slot, RG_VALID] = 1.0 if taken else 0.0
     ring[s, slot, RG_STAMP] = t
-    return slot
 
 
 @leaf_kernel
-def ring_read(ring, s, step, latency, meas, m0, nv, fresh, stamp):
+def ring_read(ring, s, step, slot, latency, meas, m0, nv, fresh, stamp):
     """Deliver the sample taken latency steps ago, if there is one: meas[m0:m0+nv], fresh[s]=1,
-    stamp[s] = its time of validity; else fresh[s] = 0 and meas keeps the last delivery."""
-    k = step - latency
-    if k < 0:
+    stamp[s] = its time of validity; else fresh[s] = 0 and meas keeps the last delivery. slot:
+    this step's slot; the sample's is (step - latency) % depth, i.e. slot - latency wrapped
+    once (latency < depth), without a division."""
+    if step < latency:
         fresh[s] = 0.0
         return
-    slot = k % ring.shape[1]
-    if ring[s, slot, RG_VALID] > 0.5:
+    sl = slot - latency
+    if sl < 0:
+        sl += ring.shape[1]
+    if ring[s, sl, RG_VALID] > 0.5:
         fresh[s] = 1.0
-        stamp[s] = ring[s, slot, RG_STAMP]
+        stamp[s] = ring[s, sl, RG_STAMP]
         for i in range(nv):
-            meas[m0 + i] = ring[s, slot, RG_VAL + i]
+            meas[m0 + i] = ring[s, sl, RG_VAL + i]
     else:
         fresh[s] = 0.0

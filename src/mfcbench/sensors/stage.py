@@ -92,35 +92,38 @@ def sensors_init(sp, ss, ring, meas, fresh, stamp):
 @leaf_kernel
 def sensors_step(step, t, truth, sp, ss, ring, meas, fresh, stamp):
     """Sample, delay and deliver every enabled sensor at simulation step ``step`` (time t [s])."""
+    slot = step % ring.shape[1]  # this step's slot of every delay line
     if sp[SP_IMU_ON] > 0.5:
         taken = step % int(sp[SP_IMU_PERIOD]) == 0
-        slot = ring_slot(ring, S_IMU, step, taken, t)
+        ring_slot(ring, S_IMU, slot, taken, t)
         if taken:
             imu_sample(truth, sp, ss, ring[S_IMU, slot, RG_VAL:])
-        ring_read(ring, S_IMU, step, int(sp[SP_IMU_LATENCY]), meas, M_GYRO, 6, fresh, stamp)
+        ring_read(ring, S_IMU, step, slot, int(sp[SP_IMU_LATENCY]), meas, M_GYRO, 6, fresh, stamp)
     else:
         fresh[S_IMU] = 0.0
     if sp[SP_POS_ON] > 0.5:
         taken = due(step, sp[SP_POS_PERIOD])
-        slot = ring_slot(ring, S_POS, step, taken, t)
+        ring_slot(ring, S_POS, slot, taken, t)
         if taken:
             position_sample(truth, sp, ss, ring[S_POS, slot, RG_VAL:])
-        ring_read(ring, S_POS, step, int(sp[SP_POS_LATENCY]), meas, M_POS, 6, fresh, stamp)
+        ring_read(ring, S_POS, step, slot, int(sp[SP_POS_LATENCY]), meas, M_POS, 6, fresh, stamp)
     else:
         fresh[S_POS] = 0.0
     if sp[SP_HDG_ON] > 0.5:
         taken = due(step, sp[SP_HDG_PERIOD])
-        slot = ring_slot(ring, S_HEADING, step, taken, t)
+        ring_slot(ring, S_HEADING, slot, taken, t)
         if taken:
             heading_sample(truth, sp, ring[S_HEADING, slot, RG_VAL:])
-        ring_read(ring, S_HEADING, step, int(sp[SP_HDG_LATENCY]), meas, M_YAW, 1, fresh, stamp)
+        ring_read(
+            ring, S_HEADING, step, slot, int(sp[SP_HDG_LATENCY]), meas, M_YAW, 1, fresh, stamp
+        )
     else:
         fresh[S_HEADING] = 0.0
     if sp[SP_BARO_ON] > 0.5:
         taken = due(step, sp[SP_BARO_PERIOD])
-        slot = ring_slot(ring, S_BARO, step, taken, t)
+        ring_slot(ring, S_BARO, slot, taken, t)
         if taken:
             baro_sample(truth, sp, ss, ring[S_BARO, slot, RG_VAL:])
-        ring_read(ring, S_BARO, step, int(sp[SP_BARO_LATENCY]), meas, M_BARO, 1, fresh, stamp)
+        ring_read(ring, S_BARO, step, slot, int(sp[SP_BARO_LATENCY]), meas, M_BARO, 1, fresh, stamp)
     else:
         fresh[S_BARO] = 0.0
