@@ -463,9 +463,16 @@ def _call_loop(threads: int, args: tuple[Any, ...]) -> list[str]:
         if len(chunks) == 1:
             one(0)
         else:
-            with ThreadPoolExecutor(max_workers=min(threads, len(chunks))) as pool:
+            pool = ThreadPoolExecutor(max_workers=min(threads, len(chunks)))
+            try:
                 for f in [pool.submit(one, c) for c in range(len(chunks))]:
                     f.result()
+            except BaseException:
+                # an error or Ctrl-C: the chunks not started are dropped (those running end
+                # with their chunk: a compiled loop cannot be interrupted)
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+            pool.shutdown()
     return [m for part in caught for m in part]
 
 
