@@ -5,9 +5,10 @@ The study of bench_study (6 controller variants, 30 s at 1 kHz, full model with 
 wind); realistic sensing: ADIS16448 IMU at 1 kHz, Vicon at 200 Hz with 5 ms latency, motion
 capture yaw, the 15-state EKF (docs/sensing.md). Target: >= 0.5 million steps/s per core.
 
-Per core: one thread (simulate_runs(..., threads=1)), steps per second of CPU time of this
-process (time.process_time), so that other jobs on a shared machine count less; the EKF and the
-ideal-sensing study alternate, best of a few repetitions each. With 2 threads: the same EKF
+Per core: one thread (simulate_runs(..., threads=1), the whole call on the calling thread),
+steps per second of that thread's CPU time (time.thread_time: other jobs on a shared machine
+count less, and idle BLAS threads of scipy spinning in this process do not count); the EKF and
+the ideal-sensing study alternate, best of a few repetitions each. With 2 threads: the same EKF
 study on a pool of 2 threads (threads=2), steps per second of wall time. The machine's load
 average (os.getloadavg) is printed beside the figures."""
 
@@ -62,9 +63,9 @@ def run(repeats: int = 3) -> dict[str, float]:
     load = [os.getloadavg()[0]]
     for _ in range(repeats):
         for kind, (study, steps) in studies.items():
-            t0 = time.process_time()
+            t0 = time.thread_time()
             results = simulate_runs(study, threads=1)
-            best[kind] = max(best[kind], steps / (time.process_time() - t0))
+            best[kind] = max(best[kind], steps / (time.thread_time() - t0))
             diverged[kind] = _diverged(results)
     load.append(os.getloadavg()[0])
     study, steps = studies["ekf"]
