@@ -134,50 +134,73 @@ def ekf_propagate_cov(ep, es):
     n = NX_ERR
     c = ES_COV
     m = ES_SCRATCH
-    # M = F P
-    for j in range(n):
-        for i in range(3):
+    # M = F P (the coefficients of F in locals: the stores into es would make the compiler
+    # load them again for every column)
+    for i in range(3):
+        a0 = es[ES_ACC_A + 3 * i]
+        a1 = es[ES_ACC_A + 3 * i + 1]
+        a2 = es[ES_ACC_A + 3 * i + 2]
+        b0 = es[ES_ACC_B + 3 * i]
+        b1 = es[ES_ACC_B + 3 * i + 1]
+        b2 = es[ES_ACC_B + 3 * i + 2]
+        for j in range(n):
             es[m + i * n + j] = es[c + i * n + j] + T * es[c + (3 + i) * n + j]
             acc = es[c + (3 + i) * n + j]
+            acc += a0 * es[c + 6 * n + j]
+            acc += b0 * es[c + 12 * n + j]
+            acc += a1 * es[c + 7 * n + j]
+            acc += b1 * es[c + 13 * n + j]
+            acc += a2 * es[c + 8 * n + j]
+            acc += b2 * es[c + 14 * n + j]
             acc2 = es[c + (6 + i) * n + j]
-            for k in range(3):
-                acc += es[ES_ACC_A + 3 * i + k] * es[c + (6 + k) * n + j]
-                acc += es[ES_ACC_B + 3 * i + k] * es[c + (12 + k) * n + j]
-                acc2 += es[ES_ACC_B + 3 * i + k] * es[c + (9 + k) * n + j]
+            acc2 += b0 * es[c + 9 * n + j]
+            acc2 += b1 * es[c + 10 * n + j]
+            acc2 += b2 * es[c + 11 * n + j]
             es[m + (3 + i) * n + j] = acc
             es[m + (6 + i) * n + j] = acc2
-        for i in range(9, n):
+    for i in range(9, n):
+        for j in range(n):
             es[m + i * n + j] = es[c + i * n + j]
-    # P = M F^T: upper triangle from the sparse rows of F, mirrored (P is symmetric); one loop
-    # per block of columns (the rows of F: dp, dv, dtheta, then the identity of the biases)
-    for i in range(n):
-        row = m + i * n
-        for j in range(i, 3):
-            v = es[row + j] + T * es[row + 3 + j]
+    # P = M F^T: upper triangle (i <= j) from the sparse rows of F, mirrored (P is symmetric);
+    # one loop per block of columns j (the rows of F: dp, dv, dtheta, then the biases' identity)
+    for j in range(3):
+        for i in range(j + 1):
+            v = es[m + i * n + j] + T * es[m + i * n + 3 + j]
             es[c + i * n + j] = v
             es[c + j * n + i] = v
-        for j in range(max(i, 3), 6):
-            a = ES_ACC_A + 3 * (j - 3)
-            bb = ES_ACC_B + 3 * (j - 3)
+    for j in range(3, 6):
+        a0 = es[ES_ACC_A + 3 * (j - 3)]
+        a1 = es[ES_ACC_A + 3 * (j - 3) + 1]
+        a2 = es[ES_ACC_A + 3 * (j - 3) + 2]
+        b0 = es[ES_ACC_B + 3 * (j - 3)]
+        b1 = es[ES_ACC_B + 3 * (j - 3) + 1]
+        b2 = es[ES_ACC_B + 3 * (j - 3) + 2]
+        for i in range(j + 1):
+            row = m + i * n
             v = es[row + j]
-            v += es[a] * es[row + 6]
-            v += es[bb] * es[row + 12]
-            v += es[a + 1] * es[row + 7]
-            v += es[bb + 1] * es[row + 13]
-            v += es[a + 2] * es[row + 8]
-            v += es[bb + 2] * es[row + 14]
+            v += a0 * es[row + 6]
+            v += b0 * es[row + 12]
+            v += a1 * es[row + 7]
+            v += b1 * es[row + 13]
+            v += a2 * es[row + 8]
+            v += b2 * es[row + 14]
             es[c + i * n + j] = v
             es[c + j * n + i] = v
-        for j in range(max(i, 6), 9):
-            bb = ES_ACC_B + 3 * (j - 6)
+    for j in range(6, 9):
+        b0 = es[ES_ACC_B + 3 * (j - 6)]
+        b1 = es[ES_ACC_B + 3 * (j - 6) + 1]
+        b2 = es[ES_ACC_B + 3 * (j - 6) + 2]
+        for i in range(j + 1):
+            row = m + i * n
             v = es[row + j]
-            v += es[bb] * es[row + 9]
-            v += es[bb + 1] * es[row + 10]
-            v += es[bb + 2] * es[row + 11]
+            v += b0 * es[row + 9]
+            v += b1 * es[row + 10]
+            v += b2 * es[row + 11]
             es[c + i * n + j] = v
             es[c + j * n + i] = v
-        for j in range(max(i, 9), n):
-            v = es[row + j]
+    for j in range(9, n):
+        for i in range(j + 1):
+            v = es[m + i * n + j]
             es[c + i * n + j] = v
             es[c + j * n + i] = v
     for i in range(3):
