@@ -23,6 +23,7 @@ import importlib
 import inspect
 import re
 import sys
+import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -236,19 +237,43 @@ def compile_plugin(entry: str) -> CompiledPlugin:
     return result
 
 
+_CAPTURE = threading.local()
+_CAPTURE_LOCK = threading.Lock()
+_CAPTURE_USERS = 0
+_PREVIOUS_HOOK: Any = None
+
+
+def _dispatch_unraisable(info: Any) -> None:
+    """The process-wide hook while any thread captures: a message for the capturing thread
+    (numba reports from the thread that ran the compiled step), the previous hook otherwise."""
+    caught = getattr(_CAPTURE, "caught", None)
+    if caught is None:
+        (_PREVIOUS_HOOK or sys.__unraisablehook__)(info)
+        return
+    exc = info.exc_value
+    caught.append(f"{type(exc).__name__}: {exc}" if exc is not None else "exception")
+
+
 @contextmanager
 def capture_unraisable() -> Iterator[list[str]]:
     """Collect the exceptions numba reports as unraisable (raised inside a plug-in's compiled
-    step) as one-line messages instead of printing them."""
+    step) as one-line messages instead of printing them; per thread, so that batches running
+    on several threads at once (the threads executor) each get their own messages."""
+    global _CAPTURE_USERS, _PREVIOUS_HOOK
     caught: list[str] = []
-    previous = sys.unraisablehook
-
-    def hook(info: Any) -> None:
-        exc = info.exc_value
-        caught.append(f"{type(exc).__name__}: {exc}" if exc is not None else "exception")
-
-    sys.unraisablehook = hook
+    outer = getattr(_CAPTURE, "caught", None)
+    _CAPTURE.caught = caught
+    with _CAPTURE_LOCK:
+        if _CAPTURE_USERS == 0:
+            _PREVIOUS_HOOK = sys.unraisablehook
+            sys.unraisablehook = _dispatch_unraisable
+        _CAPTURE_USERS += 1
     try:
         yield caught
     finally:
-        sys.unraisablehook = previous
+        _CAPTURE.caught = outer
+        with _CAPTURE_LOCK:
+            _CAPTURE_USERS -= 1
+            if _CAPTURE_USERS == 0:
+                sys.unraisablehook = _PREVIOUS_HOOK
+                _PREVIOUS_HOOK = None

@@ -1,8 +1,16 @@
-"""Where batches run: in this process, in local processes, or on a Dask cluster.
+"""Where batches run: in this process (serially or on threads), in local processes, or on a
+Dask cluster.
 
 Every executor runs the same pure function :func:`simulate_batch` on the same batches; results
 depend only on the run tasks (seeds come from the run identity), never on the executor, the
 number of workers or the completion order.
+
+``threads`` runs the batches on a pool of Python threads inside this process: the closed-loop
+kernel releases the GIL (``nogil=True``), so the simulations of two batches run on two cores at
+once, while the Python-side set-up of each run (scenario to arrays, wind sampling, writing
+results) takes turns on the GIL. No process starts, nothing is compiled or loaded twice.
+``auto`` (the default) picks threads unless :func:`choose_executor` judges that worker
+processes pay off (the rule is in its docstring).
 
 Local worker processes never outlive the run: they ignore SIGINT (the parent handles Ctrl-C
 and terminates them, so no worker prints a traceback), ask Linux to kill them when the parent
@@ -22,16 +30,26 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Future,
+    ProcessPoolExecutor,
+    ThreadPoolExecutor,
+    wait,
+)
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any, Literal
 
 import numpy as np
 
-ExecutorName = Literal["serial", "process", "dask"]
-EXECUTORS: tuple[str, ...] = ("serial", "process", "dask")
+ExecutorName = Literal["auto", "serial", "threads", "process", "dask"]
+EXECUTORS: tuple[str, ...] = ("auto", "serial", "threads", "process", "dask")
+#: auto picks worker processes only when the Python-side set-up of the runs that the GIL
+#: serialises (about PY_SETUP_S per run, measured on the shipped studies) saves more than the
+#: start of the workers (about PROCESS_START_S each: interpreter, imports, kernel cache loads).
+PY_SETUP_S = 0.010
+PROCESS_START_S = 2.5
 MAX_POOL_RESTARTS = 3
 #: How long to wait for a Dask scheduler given by --address [s].
 CONNECT_TIMEOUT_S = float(os.environ.get("MFCBENCH_CONNECT_TIMEOUT_S", "5") or 5)
@@ -42,6 +60,7 @@ __all__ = [
     "BatchOutput",
     "ExecutorError",
     "ExecutorName",
+    "choose_executor",
     "run_batches",
     "simulate_batch",
 ]
@@ -85,11 +104,25 @@ class BatchOutput:
     failures: list[str | None] | None = None
 
 
-@lru_cache(maxsize=4)
-def _scenario(text: str, filename: str) -> Any:
-    from ..scenario import loads_scenario
+_SCENARIOS: dict[tuple[str, str], Any] = {}
 
-    return loads_scenario(text, filename)
+
+def remember_scenario(text: str, filename: str, scenario: Any) -> None:
+    """Give this process's :func:`simulate_batch` the scenario that ``text`` parses to (the
+    runner read it already: in-process executors then do not parse it again)."""
+    while len(_SCENARIOS) >= 4:
+        _SCENARIOS.pop(next(iter(_SCENARIOS)))
+    _SCENARIOS[text, filename] = scenario
+
+
+def _scenario(text: str, filename: str) -> Any:
+    found = _SCENARIOS.get((text, filename))
+    if found is None:
+        from ..scenario import loads_scenario
+
+        found = loads_scenario(text, filename)
+        remember_scenario(text, filename, found)
+    return found
 
 
 def simulate_batch(
@@ -120,22 +153,46 @@ def simulate_batch(
 Job = tuple[int, Sequence[Any], Sequence[bool]]
 
 
+def choose_executor(n_runs: int, workers: int | None = None) -> ExecutorName:
+    """The executor ``auto`` stands for, given the number of runs and of workers (default: the
+    CPU count).
+
+    One core, or one run: ``serial``. Otherwise ``threads`` (all cores in this process), unless
+    processes pay off: with W workers, threads leave about ``n_runs x PY_SETUP_S`` of Python
+    work serialised on the GIL, processes share it out (a saving of that times 1 - 1/W) but pay
+    ``PROCESS_START_S`` per worker started two at a time on a machine of W cores, so
+    ``process`` when ``n_runs x PY_SETUP_S x (1 - 1/W) > PROCESS_START_S x W / 2``. With the
+    measured constants a 2-core machine takes processes from about 500 runs up. Dask is never
+    chosen automatically (it needs ``--executor dask``)."""
+    w = workers or os.cpu_count() or 1
+    if w <= 1 or n_runs <= 1:
+        return "serial"
+    if n_runs * PY_SETUP_S * (1.0 - 1.0 / w) > PROCESS_START_S * w / 2.0:
+        return "process"
+    return "threads"
+
+
 def run_batches(
     text: str,
     filename: str,
     jobs: Sequence[Job],
     *,
-    executor: ExecutorName = "process",
+    executor: ExecutorName = "auto",
     workers: int | None = None,
     address: str | None = None,
     on_result: Callable[[BatchOutput], None],
 ) -> None:
-    """Run every job and call ``on_result`` in the main process as each one finishes."""
+    """Run every job and call ``on_result`` in the main thread as each one finishes."""
     if not jobs:
         return
+    if executor == "auto":
+        executor = choose_executor(sum(len(t) for _, t, _ in jobs), workers)
     if executor == "serial":
         for index, tasks, keep in jobs:
             on_result(simulate_batch(text, filename, index, tasks, keep))
+        return
+    if executor == "threads":
+        _thread_pool(text, filename, jobs, workers or os.cpu_count() or 1, on_result)
         return
     if executor == "process":
         _process_pool(text, filename, jobs, workers or os.cpu_count() or 1, on_result)
@@ -144,7 +201,30 @@ def run_batches(
         for out in _dask(text, filename, jobs, workers, address):
             on_result(out)
         return
-    raise ValueError(f"unknown executor {executor!r} (serial, process, dask)")
+    raise ValueError(f"unknown executor {executor!r} ({', '.join(EXECUTORS)})")
+
+
+def _thread_pool(
+    text: str,
+    filename: str,
+    jobs: Sequence[Job],
+    n: int,
+    on_result: Callable[[BatchOutput], None],
+) -> None:
+    """Batches on ``n`` threads of this process; ``on_result`` runs in the calling thread.
+    Ctrl-C or an error cancels the batches not started (a batch already in the kernel ends
+    first: compiled code cannot be interrupted)."""
+    pool = ThreadPoolExecutor(max_workers=min(n, len(jobs)), thread_name_prefix="mfcbench")
+    try:
+        pending = {pool.submit(simulate_batch, text, filename, i, t, k) for i, t, k in jobs}
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                on_result(fut.result())
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:

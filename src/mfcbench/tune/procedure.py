@@ -342,7 +342,7 @@ def tune_scenario(
     path: str | Path,
     *,
     out_dir: str | Path | None = None,
-    executor: ExecutorName = "process",
+    executor: ExecutorName = "auto",
     workers: int | None = None,
     address: str | None = None,
     progress: Callable[[str, int, int], None] | None = None,
