@@ -20,8 +20,10 @@ from __future__ import annotations
 
 import math
 import re
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -97,6 +99,52 @@ def dist_times(scenario: Scenario, controller_index: int) -> NDArray[np.float64]
     return np.round(k * steps * sim.dt_s, 12)
 
 
+#: Bytes of sampled wind :func:`build_spec` keeps per scenario for the other controllers of the
+#: same (case, sample) (tasks come controller by controller: a whole sample set is kept).
+WIND_MEMO_BYTES = 64 * 2**20
+
+
+class _Memo:
+    """What every task of one scenario object shares, computed once: the reference (one
+    object, so that the loop samples it once per batch), its samples on the wind grid, and the
+    wind of each (case, sample) (the same realization for every controller: common random
+    numbers). Only a cache: the numbers are those of computing everything per task."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario  # held: the memo is keyed by id(scenario)
+        self.lock = threading.Lock()
+        self.reference: Any = None
+        self.ref_samples: Any = None
+        self.wind: OrderedDict[tuple[int, int], NDArray[np.float64]] = OrderedDict()
+        self.wind_bytes = 0
+
+    def keep_wind(self, key: tuple[int, int], wind: NDArray[np.float64]) -> None:
+        with self.lock:
+            if key in self.wind:
+                return
+            self.wind[key] = wind
+            self.wind_bytes += wind.nbytes
+            while self.wind_bytes > WIND_MEMO_BYTES and len(self.wind) > 1:
+                _, old = self.wind.popitem(last=False)
+                self.wind_bytes -= old.nbytes
+
+
+_MEMOS: OrderedDict[int, _Memo] = OrderedDict()
+_MEMOS_LOCK = threading.Lock()
+
+
+def _memo(scenario: Scenario) -> _Memo:
+    with _MEMOS_LOCK:
+        memo = _MEMOS.get(id(scenario))
+        if memo is None or memo.scenario is not scenario:
+            memo = _MEMOS[id(scenario)] = _Memo(scenario)
+            while len(_MEMOS) > 4:
+                _MEMOS.popitem(last=False)
+        else:
+            _MEMOS.move_to_end(id(scenario))
+        return memo
+
+
 def _check_task(scenario: Scenario, task: RunTask) -> None:
     if not 0 <= task.case_index < len(scenario.cases):
         raise ValueError(f"task case index {task.case_index} out of range")
@@ -138,7 +186,10 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
             factors = model.fixed(unc.corner_z())
     plant = case.plant.build(case.airframe.build(factors=factors))
     nominal = case.airframe.build(extra=scenario.nominal.overrides)
-    reference = scenario.reference.build()
+    memo = _memo(scenario)
+    if memo.reference is None:
+        memo.reference = scenario.reference.build()
+    reference = memo.reference
 
     dist = None
     if dist_spec.wind or dist_spec.force or dist_spec.torque:
@@ -147,24 +198,10 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         if dist_spec.wind:
             steps = scenario.controller_steps()
             g = math.gcd(*steps)
-            base_k = np.arange(math.ceil(sim.n_steps / g))
-            base_t = np.round(base_k * g * sim.dt_s, 12)
-            samples = reference.sample(base_t)
-            parts = [w.build() for w in dist_spec.wind]
-            # Dryden scales with the airspeed: the reference's velocity relative to the steady
-            # part of the wind (constant, steps, gusts are deterministic: no draws)
-            steady = [w for w in parts if not isinstance(w, DrydenTurbulence)]
-            mean = np.zeros((base_t.size, 3))
-            if steady:
-                mean = CompositeWind(steady).sample(
-                    base_t, np.random.default_rng(0), airspeed_m_s=1.0, altitude_m=1.0
-                )
-            wind = CompositeWind(parts).sample(
-                base_t,
-                np.random.default_rng(wind_ss),
-                airspeed_m_s=np.linalg.norm(samples.vel - mean, axis=1),
-                altitude_m=samples.pos[:, 2],
-            )
+            wind = memo.wind.get((task.case_index, task.seed))
+            if wind is None:
+                wind = _sample_wind(scenario, memo, dist_spec.wind, g, wind_ss)
+                memo.keep_wind((task.case_index, task.seed), wind)
             pick = np.arange(times.size) * (steps[task.controller_index] // g)
             dist[:, ix.D_WIND : ix.D_WIND + 3] = wind[pick]
         if dist_spec.force:
@@ -214,6 +251,34 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         settling_band=scenario.metrics.settling_band,
         label={"case": task.case, "controller": task.controller, "sample": str(task.sample)},
     )
+
+
+def _sample_wind(
+    scenario: Scenario, memo: _Memo, wind_spec: Any, g: int, wind_ss: np.random.SeedSequence
+) -> NDArray[np.float64]:
+    """The wind of one (case, sample) on the grid of g simulation steps [m/s], (K, 3)."""
+    sim = scenario.simulation
+    base_k = np.arange(math.ceil(sim.n_steps / g))
+    base_t = np.round(base_k * g * sim.dt_s, 12)
+    if memo.ref_samples is None or memo.ref_samples[0] != g:
+        memo.ref_samples = (g, memo.reference.sample(base_t))
+    samples = memo.ref_samples[1]
+    parts = [w.build() for w in wind_spec]
+    # Dryden scales with the airspeed: the reference's velocity relative to the steady
+    # part of the wind (constant, steps, gusts are deterministic: no draws)
+    steady = [w for w in parts if not isinstance(w, DrydenTurbulence)]
+    mean = np.zeros((base_t.size, 3))
+    if steady:
+        mean = CompositeWind(steady).sample(
+            base_t, np.random.default_rng(0), airspeed_m_s=1.0, altitude_m=1.0
+        )
+    wind: NDArray[np.float64] = CompositeWind(parts).sample(
+        base_t,
+        np.random.default_rng(wind_ss),
+        airspeed_m_s=np.linalg.norm(samples.vel - mean, axis=1),
+        altitude_m=samples.pos[:, 2],
+    )
+    return wind
 
 
 def stepper_for(scenario: Scenario, controller: str, case: int | str = 0) -> ControllerStepper:
