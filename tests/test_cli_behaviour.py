@@ -159,7 +159,7 @@ def test_report_of_a_manifest_with_a_deeply_nested_scenario_text(tmp_path: Path)
 def test_option_choices_are_listed_in_help() -> None:
     """click renders a choice as <a|b|c> (and completes it); free text would show <text>."""
     for command, choices in (
-        ("run", "<serial|process|dask>"),
+        ("run", "<auto|serial|threads|process|dask>"),
         ("table", "<md|csv|json>"),
         ("report", "<html|pdf>"),
         ("compare", "<md|json>"),
@@ -172,13 +172,25 @@ def test_option_choices_are_listed_in_help() -> None:
 def test_progress_says_compiling_until_the_first_batch(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """No numba cache index beside the kernels: the first phase is named."""
-    import mfcbench.sim as sim
+    """No kernel in numba's cache: the first phase is named, and it says that it happens once."""
+    import mfcbench.sim.warmup as warmup
 
-    monkeypatch.setattr(sim, "__file__", str(tmp_path / "sim" / "__init__.py"))
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
     code, _, err = cli("run", MC, "--out", tmp_path / "r", "--samples", "1", "--executor", "serial")
     assert code == 0
-    assert "compiling (first run on this machine)" in err
+    assert "compiling kernels (first run on this machine, cached afterwards)" in err
+
+
+def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The hint follows numba's index of the loop kernel: present after a run, absent when the
+    cache folder is elsewhere and empty."""
+    from mfcbench.sim.loop import run_batch
+    from mfcbench.sim.warmup import kernels_cached
+
+    assert cli("run", MC, "--out", tmp_path / "r", "--samples", "1")[0] == 0
+    assert kernels_cached()
+    monkeypatch.setattr(run_batch._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    assert not kernels_cached()
 
 
 def test_module_entry_point_runs() -> None:

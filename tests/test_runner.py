@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -16,6 +17,9 @@ import pytest
 
 from mfcbench.control.registry import installed_plugins
 from mfcbench.run import RunDir, RunError, run_scenario
+from mfcbench.run.executors import PROCESS_START_S, PY_SETUP_S, choose_executor
+from mfcbench.run.results import METRIC_COLUMNS, write_metrics_csv
+from mfcbench.run.runner import ranked_rows, ranked_table
 from mfcbench.scenario import build_spec, load_scenario, plan_tasks
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -83,13 +87,31 @@ def test_samples_differ_and_controllers_share_the_disturbance(serial_run: Path) 
     assert (seeds == 1).all()  # common random numbers across controllers
 
 
-@pytest.mark.parametrize("executor", ["process", "dask"])
+@pytest.mark.parametrize("executor", ["threads", "process", "dask"])
 def test_executors_give_identical_metrics(serial_run: Path, tmp_path: Path, executor: str) -> None:
     """The Dask case starts a real distributed.LocalCluster with 2 worker processes."""
     out = tmp_path / executor
     run_scenario(MC, out=out, executor=executor, workers=2, batch_size=3)  # type: ignore[arg-type]
     assert (out / "metrics.csv").read_bytes() == (serial_run / "metrics.csv").read_bytes()
     assert RunDir(out).manifest["executor"] == executor
+    for hist in sorted((serial_run / "histories").glob("*.npz")):
+        mine, theirs = np.load(out / "histories" / hist.name), np.load(hist)
+        assert all(np.array_equal(mine[k], theirs[k]) for k in theirs.files), hist.name
+
+
+def test_auto_executor_runs_threads_for_a_small_study(serial_run: Path, tmp_path: Path) -> None:
+    """The default: threads in this process for a study of 16 runs on 2 workers, the same
+    bytes as serial; worker processes only when their start-up is repaid (choose_executor)."""
+    out = tmp_path / "auto"
+    run_scenario(MC, out=out, workers=2)
+    assert RunDir(out).manifest["executor"] == "threads"
+    assert (out / "metrics.csv").read_bytes() == (serial_run / "metrics.csv").read_bytes()
+    assert choose_executor(16, 1) == "serial"
+    assert choose_executor(1, 2) == "serial"
+    assert choose_executor(100_000, 2) == "process"
+    edge = math.ceil(PROCESS_START_S / (PY_SETUP_S * 0.5))  # the rule at W = 2
+    assert choose_executor(edge - 1, 2) == "threads"
+    assert choose_executor(edge + 1, 2) == "process"
 
 
 def test_kill_and_resume_equals_uninterrupted(serial_run: Path, tmp_path: Path) -> None:
@@ -219,3 +241,30 @@ def test_airframes_command_lists_presets_and_shows_one() -> None:
     assert "u_theta" in show.stdout and "rotor 6" in show.stdout
     bad = cli("airframes", "--show", "X5")
     assert bad.returncode == 2 and bad.stderr.startswith("error: --show: unknown preset 'X5'")
+
+
+def test_metrics_rows_written_in_the_bytes_pandas_writes(serial_run: Path, tmp_path: Path) -> None:
+    """``run`` writes metrics.csv with the csv module; the bytes are those of pandas' writer,
+    special values and quoting included, and the printed ranking is ranked_table's."""
+    rows = [
+        ("calm", "PID", 0, "pos3d", "ise", 0.1 + 0.2),
+        ('a, "quoted" case', "SMC-MFC", 1, "run", "settling_s", math.inf),
+        ("calm", "PID", 2, "x", "rmse", math.nan),
+        ("calm", "PID", 3, "x", "min", -0.0),
+        ("calm", "PID", 4, "x", "max", -1e-300),
+        ("calm", "PID", 5, "x", "big", 12345678901234567.0),
+        ("calm", "PID", 6, "x", "neg", -math.inf),
+    ]
+    write_metrics_csv(tmp_path / "rows.csv", rows)
+    write_metrics_csv(tmp_path / "frame.csv", pd.DataFrame(rows, columns=METRIC_COLUMNS))
+    assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "frame.csv").read_bytes()
+    rd = RunDir(serial_run)
+    m = rd.metrics
+    frame_rows = list(m[METRIC_COLUMNS].itertuples(index=False, name=None))
+    mine = ranked_rows(frame_rows, rd.manifest["cases"])
+    theirs = ranked_table(rd)
+    assert [(r.case, r.controller, r.rank) for r in mine] == list(
+        theirs[["case", "controller", "rank"]].itertuples(index=False, name=None)
+    )
+    assert [r.ise for r in mine] == pytest.approx(theirs["ise"].tolist(), rel=1e-14)
+    assert [r.diverged for r in mine] == theirs["diverged"].tolist()

@@ -30,7 +30,9 @@ console = Console()
 
 
 class ExecutorChoice(str, Enum):
+    auto = "auto"
     serial = "serial"
+    threads = "threads"
     process = "process"
     dask = "dask"
 
@@ -261,9 +263,15 @@ def run(
         int | None, typer.Option(min=0, help="Base seed (default: the file's).")
     ] = None,
     executor: Annotated[
-        ExecutorChoice, typer.Option(help="Where batches run (default: local processes).")
-    ] = ExecutorChoice.process,
-    workers: Annotated[int | None, typer.Option(min=1, help="Worker processes.")] = None,
+        ExecutorChoice,
+        typer.Option(
+            help="Where batches run (auto: threads in this process, or local processes when "
+            "they pay off; docs/architecture.md)."
+        ),
+    ] = ExecutorChoice.auto,
+    workers: Annotated[
+        int | None, typer.Option(min=1, help="Threads or worker processes (default: CPU count).")
+    ] = None,
     address: Annotated[
         str | None, typer.Option(help="Dask scheduler address (default: a LocalCluster).")
     ] = None,
@@ -287,13 +295,14 @@ def run(
     )
 
     from .run import RunError, ranked_table, run_scenario
-    from .run.runner import default_out_dir
-    from .scenario import ScenarioError, check_budget, load_scenario
+    from .run.runner import default_out_dir, ranked_rows
+    from .scenario import ScenarioError, check_budget, load_scenario_sources
 
     if address is not None and executor is not ExecutorChoice.dask:
         raise fail("--address: only with --executor dask")
     try:
-        scn = load_scenario(scenario)  # errors before any output, progress bar included
+        loaded = load_scenario_sources(scenario)  # errors before any output, progress bar too
+        scn = loaded[0]
         check_budget(scn, str(scenario), samples, allow_large=allow_large)
     except ScenarioError as exc:
         raise fail(str(exc)) from None
@@ -344,6 +353,7 @@ def run(
                 batch_size=batch_size,
                 progress=report,
                 allow_large=allow_large,
+                preloaded=loaded,
             )
         except BaseException:
             if first:  # the error message alone, no half bar above it
@@ -370,7 +380,10 @@ def run(
         f"{repaired}, {summary.wall_s:.1f} s)",
         highlight=False,
     )
-    _print_ranked(ranked_table(rd))
+    if summary.rows:  # this call wrote the table: no pandas needed to rank it
+        _print_ranked(ranked_rows(summary.rows, summary.cases))
+    else:
+        _print_ranked(ranked_table(rd))
 
 
 def _resume_command(
@@ -387,7 +400,7 @@ def _resume_command(
         words += ["--samples", str(samples)]
     if seed is not None:
         words += ["--seed", str(seed)]
-    if executor is not ExecutorChoice.process:
+    if executor is not ExecutorChoice.auto:
         words += ["--executor", executor.value]
     if allow_large:
         words.append("--allow-large")
@@ -396,21 +409,25 @@ def _resume_command(
 
 def _starting_phase(executor: ExecutorChoice) -> str:
     """What the progress bar says until the first batch returns: numba compiles the kernels
-    on the first run on a machine (20 s to 2 min), later runs load them from its cache."""
-    from . import sim
+    on the first run on a machine, once (the runner compiles before any worker starts); later
+    runs load them from its cache."""
+    from .sim.warmup import COMPILING_MESSAGE, kernels_cached
 
-    cache = Path(sim.__file__).parent / "__pycache__"
-    compiled = cache.is_dir() and any(cache.glob("*.nbi"))
-    if not compiled:
-        return "compiling (first run on this machine)"
-    return "starting" if executor is ExecutorChoice.serial else "starting workers"
+    if not kernels_cached():
+        return COMPILING_MESSAGE
+    return (
+        "starting workers"
+        if executor in (ExecutorChoice.process, ExecutorChoice.dask)
+        else "starting"
+    )
 
 
 def _print_ranked(frame: Any) -> None:
     table = Table(title="ranking by 3-D position ISE (mean over samples)")
     for col in ("case", "rank", "controller", "pos3d ISE m^2 s", "diverged"):
         table.add_column(col)
-    for row in frame.itertuples(index=False):
+    rows = frame.itertuples(index=False) if hasattr(frame, "itertuples") else frame
+    for row in rows:
         ise = "DIVERGED" if row.ise != row.ise else f"{row.ise:.4g}"
         table.add_row(
             str(row.case), str(row.rank), str(row.controller), ise, str(int(row.diverged))
@@ -567,9 +584,15 @@ def tune(
         Path | None, typer.Option(help="Folder of the tuned scenario and record (default: beside).")
     ] = None,
     executor: Annotated[
-        ExecutorChoice, typer.Option(help="Where batches run (default: local processes).")
-    ] = ExecutorChoice.process,
-    workers: Annotated[int | None, typer.Option(min=1, help="Worker processes.")] = None,
+        ExecutorChoice,
+        typer.Option(
+            help="Where batches run (auto: threads in this process, or local processes when "
+            "they pay off; docs/architecture.md)."
+        ),
+    ] = ExecutorChoice.auto,
+    workers: Annotated[
+        int | None, typer.Option(min=1, help="Threads or worker processes (default: CPU count).")
+    ] = None,
     address: Annotated[
         str | None, typer.Option(help="Dask scheduler address (default: a LocalCluster).")
     ] = None,

@@ -13,6 +13,7 @@ atomic on POSIX), so an interrupted run never leaves a half-written file.
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -23,11 +24,13 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 SCHEMA_VERSION = 1
 _UMASK = os.umask(0)
@@ -114,6 +117,8 @@ def read_json_file(path: Path, limit: int = MAX_RESULT_FILE_BYTES) -> Any:
 def check_metrics(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
     """``frame`` if it is a tidy metrics table (the columns of METRIC_COLUMNS, integer samples,
     numeric values), else ResultsError naming the column and the first bad row."""
+    import pandas as pd
+
     missing = [c for c in METRIC_COLUMNS if c not in frame.columns]
     if missing:
         raise _bad(path, f"not a metrics table (no column {', '.join(missing)})")
@@ -201,9 +206,24 @@ def write_history(path: Path, columns: list[str], history: NDArray[np.float64]) 
         np.savez_compressed(fh, **arrays)
 
 
-def write_metrics_csv(path: Path, frame: pd.DataFrame) -> None:
+MetricRow = tuple[str, str, int, str, str, float]
+
+
+def write_metrics_csv(path: Path, table: pd.DataFrame | list[MetricRow]) -> None:
+    """The tidy metrics table: a DataFrame of METRIC_COLUMNS, or its rows (case, controller,
+    sample, channel, metric, value), written by the csv module in the very bytes pandas
+    writes (values as %.17g, NaN as an empty field): ``mfcbench run`` needs no pandas."""
+    if not isinstance(table, list):
+        with atomic_write(path) as fh:
+            table.to_csv(fh, index=False, float_format="%.17g", lineterminator="\n")
+        return
     with atomic_write(path) as fh:
-        frame.to_csv(fh, index=False, float_format="%.17g", lineterminator="\n")
+        out = csv.writer(fh, lineterminator="\n")
+        out.writerow(METRIC_COLUMNS)
+        out.writerows(
+            (case, ctrl, sample, channel, metric, "" if value != value else f"{value:.17g}")
+            for case, ctrl, sample, channel, metric, value in table
+        )
 
 
 @dataclass
@@ -231,6 +251,8 @@ class RunDir:
     @property
     def metrics(self) -> pd.DataFrame:
         """Tidy metrics, value NaN for diverged runs (their flag rows keep 1.0 and the time)."""
+        import pandas as pd
+
         path = self.metrics_path
         try:
             if not path.is_file():
@@ -254,6 +276,8 @@ class RunDir:
 
     def history(self, run_id: str) -> pd.DataFrame:
         """Time history of one run (columns as in mfcbench.sim.batch.history_columns)."""
+        import pandas as pd
+
         path = self.path / "histories" / f"{run_id}.npz"
         try:
             with np.load(path, allow_pickle=False) as data:
@@ -268,6 +292,8 @@ class RunDir:
 
     def runs(self) -> pd.DataFrame:
         """One row per run: run_id, case, controller, sample, seed, diverged, history."""
+        import pandas as pd
+
         return pd.DataFrame(self.manifest["runs"])
 
     def complete(self) -> bool:

@@ -21,21 +21,26 @@ import socket
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-import pandas as pd
 
 from .. import __version__
 from ..metrics import M_DIVERGED, M_DIVERGED_AT, NM, tidy_rows
 from ..sim.batch import history_columns
-from .executors import BatchOutput, ExecutorError, ExecutorName, run_batches
+from .executors import (
+    BatchOutput,
+    ExecutorError,
+    ExecutorName,
+    choose_executor,
+    remember_scenario,
+    run_batches,
+)
 from .lock import LOCK_NAME, FolderLock, FolderLocked
 from .results import (
-    METRIC_COLUMNS,
     SCHEMA_VERSION,
     ResultsError,
     RunDir,
@@ -47,6 +52,9 @@ from .results import (
     write_json,
     write_metrics_csv,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 DEFAULT_RESULTS_ROOT = Path("results")
 STATE_FILE = "run-state.json"
@@ -68,6 +76,9 @@ class RunSummary:
     wall_s: float
     simulate_s: float
     n_repaired: int = 0
+    #: the rows of metrics.csv when this call wrote it (for :func:`ranked_rows`), else empty
+    rows: list[tuple[str, str, int, str, str, float]] = field(default_factory=list)
+    cases: list[str] = field(default_factory=list)
 
 
 def _slug(text: str) -> str:
@@ -131,6 +142,16 @@ def _compile_plugins(path: Path, scenario: Any) -> None:
                 compile_plugin(c.entry)
             except PluginError as exc:
                 raise RunError(f"{path}: controllers[{i}] ({c.name}): {exc}") from None
+
+
+def _compile_here(scenario: Any, task: Any) -> None:
+    """On a machine whose kernel cache is empty, compile once here before local worker
+    processes start: otherwise each of them compiles everything, at the same time."""
+    from ..scenario import build_spec
+    from ..sim.warmup import kernels_cached, warm_up
+
+    if not kernels_cached():
+        warm_up(build_spec(scenario, task))
 
 
 def _controller_info(c: Any) -> dict[str, Any]:
@@ -198,19 +219,21 @@ def run_scenario(
     out: str | Path | None = None,
     samples: int | None = None,
     seed: int | None = None,
-    executor: ExecutorName = "process",
+    executor: ExecutorName = "auto",
     workers: int | None = None,
     address: str | None = None,
     resume: bool = False,
     batch_size: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     allow_large: bool = False,
+    preloaded: tuple[Any, list[tuple[str, str]]] | None = None,
 ) -> RunSummary:
     """Simulate every run of a scenario file and write its results folder.
 
     Raises ScenarioError (the file), RunError (the folder, the executor) before anything is
     written where possible; a scenario beyond :mod:`mfcbench.scenario.budget` is refused unless
-    ``allow_large``."""
+    ``allow_large``. ``preloaded``: what ``load_scenario_sources(path)`` returned, when the
+    caller has just read the file (the CLI, to report errors before any output)."""
     from ..scenario import (
         check_budget,
         flat_text,
@@ -223,7 +246,7 @@ def run_scenario(
     t_start = time.perf_counter()
     path = Path(path)
     # raises ScenarioError with file:line:col; sources: the file and any base it extends
-    scenario, sources = load_scenario_sources(path)
+    scenario, sources = preloaded if preloaded is not None else load_scenario_sources(path)
     if samples is not None and samples < 1:
         raise RunError(f"--samples: must be >= 1 (got {samples})")
     if seed is not None and seed < 0:
@@ -450,6 +473,8 @@ def _simulate_and_assemble(
 ) -> RunSummary:
     done_ids = done
     todo = [t for t in tasks if t.run_id not in done_ids]
+    if executor == "auto":
+        executor = choose_executor(len(todo), workers)
     # batches: same airframe size and case together (equal padding), bounded size
     n_workers = 1 if executor == "serial" else (workers or os.cpu_count() or 1)
     size = batch_size or max(1, min(32, math.ceil(len(todo) / max(1, 2 * n_workers))))
@@ -467,6 +492,8 @@ def _simulate_and_assemble(
     finished = len(done_ids)
     if progress:
         progress(finished, len(tasks))
+    if todo and (executor == "process" or (executor == "dask" and address is None)):
+        _compile_here(scenario, todo[0])
 
     def on_result(outp: BatchOutput) -> None:
         nonlocal simulate_s, finished
@@ -492,6 +519,8 @@ def _simulate_and_assemble(
         if THROTTLE_S:
             time.sleep(THROTTLE_S)
 
+    if executor in ("serial", "threads"):
+        remember_scenario(worker_text, path.name, scenario)  # parsed already: not again
     try:
         run_batches(
             worker_text,
@@ -532,7 +561,6 @@ def _simulate_and_assemble(
         )
         if isinstance(failure, str):
             runs[-1]["failure"] = failure
-    frame = pd.DataFrame(rows, columns=METRIC_COLUMNS)
     wall_s = round(time.perf_counter() - t_start, 3)
     manifest: dict[str, Any] = {
         "schema_version": SCHEMA_VERSION,
@@ -569,16 +597,64 @@ def _simulate_and_assemble(
         },
     }
     try:
-        write_metrics_csv(out_dir / "metrics.csv", frame)
+        write_metrics_csv(out_dir / "metrics.csv", rows)
         write_json(out_dir / "manifest.json", manifest)
     except OSError as exc:
         raise RunError(f"{out_dir}: cannot write results ({exc.strerror or exc})") from None
     (out_dir / STATE_FILE).unlink(missing_ok=True)
-    return RunSummary(RunDir(out_dir), len(tasks), len(todo), wall_s, simulate_s, repaired)
+    return RunSummary(
+        RunDir(out_dir),
+        len(tasks),
+        len(todo),
+        wall_s,
+        simulate_s,
+        repaired,
+        rows=rows,
+        cases=manifest["cases"],
+    )
+
+
+class RankedRow(NamedTuple):
+    case: str
+    controller: str
+    ise: float
+    diverged: float
+    rank: int
+
+
+def ranked_rows(
+    rows: list[tuple[str, str, int, str, str, float]],
+    cases: list[str],
+    metric: str = "ise",
+    channel: str = "pos3d",
+) -> list[RankedRow]:
+    """:func:`ranked_table` from the rows of metrics.csv, without pandas (the ``run`` command
+    prints it): the mean over samples of the non-NaN values (NaN when all are), the number of
+    diverged runs, the rank within the case (1 = best, ties share the lowest, NaN last)."""
+    values: dict[tuple[str, str], list[float]] = {}
+    diverged: dict[tuple[str, str], float] = {}
+    for case, ctrl, _, ch, name, value in rows:
+        if ch == channel and name == metric:
+            values.setdefault((case, ctrl), []).append(value)
+        elif ch == "run" and name == "diverged":
+            diverged[case, ctrl] = diverged.get((case, ctrl), 0.0) + value
+    means = {}
+    for key, vals in values.items():
+        ok = [v for v in vals if v == v]
+        means[key] = math.fsum(ok) / len(ok) if ok else math.nan
+    out = []
+    for key, mean in means.items():
+        peers = [m for (c, _), m in means.items() if c == key[0] and m == m]
+        rank = 1 + (sum(m < mean for m in peers) if mean == mean else len(peers))
+        out.append(RankedRow(key[0], key[1], mean, diverged.get(key, 0.0), rank))
+    order = {c: i for i, c in enumerate(cases)}
+    return sorted(out, key=lambda r: (order[r.case], r.rank))
 
 
 def ranked_table(run_dir: RunDir, metric: str = "ise", channel: str = "pos3d") -> pd.DataFrame:
     """Mean of one metric per case and controller, ranked within each case (1 = best)."""
+    import pandas as pd
+
     m = run_dir.metrics
     sel = m[(m.metric == metric) & (m.channel == channel)]
     div = m[(m.metric == "diverged") & (m.channel == "run")]
