@@ -8,6 +8,8 @@ import sys
 import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+#: First run on a fresh machine: the closed loop's compilation [s].
+TARGET_S = 8.0
 
 
 def cold_seconds(snippet: str) -> float:

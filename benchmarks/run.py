@@ -11,6 +11,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bench_closed_loop
+import bench_command
 import bench_plant
 import bench_plugin
 import bench_rotorpy
@@ -36,14 +37,16 @@ def main() -> None:
     vector(r)
     s = bench_study.run()
     print(
-        f"closed-loop kernel: cold compile {cold.cold_seconds(cold.STUDY):.2f} s, "
-        f"first call here {s['compile_s']:.2f} s"
+        f"closed-loop kernel: cold compile {cold.cold_seconds(cold.STUDY):.2f} s "
+        f"(target < {cold.TARGET_S:g} s, once per machine), first call here {s['compile_s']:.2f} s "
+        f"(load {os.getloadavg()[0]:.1f})"
     )
     print(
         "study of 6 controllers x 30 s at 1 kHz, full model, all effects, wind: "
         f"{s['wall_s']:.2f} s wall ({s['steps_per_s']:,.0f} steps/s; target < 2 s), "
         f"diverged runs: {s['diverged']:.0f}"
     )
+    command()
     c = bench_closed_loop.run()
     print(
         "closed loop with IMU + motion capture + EKF (same study): "
@@ -68,6 +71,21 @@ def main() -> None:
         f"built-in PID {g['pid_steps_per_s']:,.0f} steps/s: the plug-in takes {ratio:.2f}x "
         "the built-in's time (target <= 2x)"
     )
+
+
+def command() -> None:
+    """Whole commands, warm, with the default executor (auto: threads in one process)."""
+    r = bench_command.run()
+    for key, what, target in (
+        ("study", "`mfcbench run` of the same study (benchmarks/study-6x30.yaml)", "STUDY"),
+        ("monte_carlo", "`mfcbench run scenarios/monte-carlo.yaml` (600 runs)", "MONTE_CARLO"),
+    ):
+        f = r[key]
+        print(
+            f"{what}: {f['wall_s']:.2f} s wall, whole command, warm "
+            f"(target < {getattr(bench_command, target + '_TARGET_S'):g} s), "
+            f"{f['cpu_s']:.2f} s CPU, load {f['load']:.1f}"
+        )
 
 
 def _vector_run(threads: int, wide: bool = False) -> dict[str, float]:
