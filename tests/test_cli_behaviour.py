@@ -165,7 +165,8 @@ def test_option_choices_are_listed_in_help() -> None:
         ("compare", "<md|json>"),
     ):
         text = CliRunner().invoke(app, [command, "--help"], terminal_width=200).stdout
-        assert choices in text, text
+        # a long choice wraps inside its column of the help panel: read it without the frame
+        assert choices in "".join(text.replace("\u2502", " ").split()), text
     assert "--allow-large" in cli("run", "--help")[1]
 
 

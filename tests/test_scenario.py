@@ -371,3 +371,29 @@ def test_plant_effect_switches_and_aero_coefficients_reach_the_plant() -> None:
     props = scenario_json_schema()["$defs"]["EffectsSpec"]["properties"]
     assert {"axial_drag", "translational_lift", "rotor_rolling_moment"} <= set(props)
     assert not props["rotor_rolling_moment"]["default"]
+
+
+def test_shared_wind_and_reference_are_the_numbers_of_a_fresh_build(tmp_path: Path) -> None:
+    """build_spec keeps the wind of each (case, sample) for the other controllers and builds
+    the reference once: every spec equals one built from a fresh scenario object, across two
+    cases with different winds and controllers with different periods."""
+    text = (ROOT / "tests" / "data" / "mc.yaml").read_text()
+    text = text.replace("dt_s: 0.005, estimator", "dt_s: 0.01, estimator")
+    text = text.replace(
+        "  - name: turbulent\n",
+        "  - name: turbulent\n  - name: steady\n    disturbances:\n"
+        "      wind: [{kind: constant, velocity_m_s: [1, 0, 0]},\n"
+        "             {kind: dryden, intensity: light}]\n",
+    )
+    path = tmp_path / "two.yaml"
+    path.write_text(text)
+    shared = load_scenario(path)
+    tasks = plan_tasks(shared, samples=3)
+    specs = [build_spec(shared, t) for t in tasks]
+    assert len({id(s.reference) for s in specs}) == 1
+    for t, s in zip(tasks, specs, strict=True):
+        fresh = build_spec(load_scenario(path), t)
+        assert s.dist is not None and fresh.dist is not None
+        assert np.array_equal(s.dist, fresh.dist), t.run_id
+    winds = {(t.case, t.sample): s.dist[0, :3].tobytes() for t, s in zip(tasks, specs, strict=True)}
+    assert len(set(winds.values())) == len(winds)  # each (case, sample) its own realization

@@ -176,15 +176,20 @@ def history_ok(path: Path) -> bool:
 
 
 @contextmanager
-def atomic_write(path: Path, mode: str = "w") -> Iterator[IO[Any]]:
-    """Write to a temporary file beside ``path`` and rename it into place on success."""
+def atomic_write(path: Path, mode: str = "w", *, durable: bool = True) -> Iterator[IO[Any]]:
+    """Write to a temporary file beside ``path`` and rename it into place on success.
+    ``durable``: flush it to the disk first (fsync), so that it survives a power loss too; a
+    run's parts and histories skip it (thousands of fsyncs in a Monte Carlo study): a killed
+    command loses nothing without it, and ``--resume`` recomputes a part or history that a
+    power loss left damaged."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, mode) as fh:
             yield fh
             fh.flush()
-            os.fsync(fh.fileno())
+            if durable:
+                os.fsync(fh.fileno())
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; results are ordinary files
         os.replace(tmp, path)
     except BaseException:
@@ -193,15 +198,17 @@ def atomic_write(path: Path, mode: str = "w") -> Iterator[IO[Any]]:
         raise
 
 
-def write_json(path: Path, data: Any) -> None:
-    with atomic_write(path) as fh:
+def write_json(path: Path, data: Any, *, durable: bool = True) -> None:
+    with atomic_write(path, durable=durable) as fh:
         json.dump(data, fh, indent=2, sort_keys=True, allow_nan=True)
         fh.write("\n")
 
 
-def write_history(path: Path, columns: list[str], history: NDArray[np.float64]) -> None:
+def write_history(
+    path: Path, columns: list[str], history: NDArray[np.float64], *, durable: bool = True
+) -> None:
     """One .npz with one array per column (columnar, loads lazily by column)."""
-    with atomic_write(path, "wb") as fh:
+    with atomic_write(path, "wb", durable=durable) as fh:
         arrays: dict[str, Any] = {c: history[:, i] for i, c in enumerate(columns)}
         np.savez_compressed(fh, **arrays)
 

@@ -509,8 +509,9 @@ def _simulate_and_assemble(
                 if hist is not None:
                     n_rot = hist.shape[1] - len(history_columns(0))
                     cols = history_columns(n_rot)
-                    write_history(out_dir / "histories" / f"{run_id}.npz", cols, hist)
-                write_json(out_dir / "parts" / f"{run_id}.json", part)
+                    hist_path = out_dir / "histories" / f"{run_id}.npz"
+                    write_history(hist_path, cols, hist, durable=False)
+                write_json(out_dir / "parts" / f"{run_id}.json", part, durable=False)
             except OSError as exc:
                 raise RunError(f"{out_dir}: cannot write results ({exc.strerror or exc})") from None
             finished += 1

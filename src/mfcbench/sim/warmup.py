@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from typing import Any
 
 from .batch import RunSpec, simulate_runs
 
@@ -26,8 +27,9 @@ def kernels_cached() -> bool:
     for the decision to warm up, never a guarantee."""
     from .loop import run_batch
 
+    dispatcher: Any = run_batch
     try:
-        return bool(run_batch._cache._cache_file._load_index())
+        return bool(dispatcher._cache._cache_file._load_index())
     except Exception:  # numba internals moved: assume nothing is cached
         return False
 
