@@ -164,9 +164,11 @@ def test_option_choices_are_listed_in_help() -> None:
         ("report", "<html|pdf>"),
         ("compare", "<md|json>"),
     ):
-        text = CliRunner().invoke(app, [command, "--help"], terminal_width=200).stdout
-        # a long choice wraps inside its column of the help panel: read it without the frame
-        assert choices in "".join(text.replace("\u2502", " ").split()), text
+        # rich sizes the help panel from COLUMNS (80 by default: a long choice would wrap)
+        wide = CliRunner().invoke(
+            app, [command, "--help"], terminal_width=200, env={"COLUMNS": "200"}
+        )
+        assert choices in wide.stdout, wide.stdout
     assert "--allow-large" in cli("run", "--help")[1]
 
 
