@@ -167,3 +167,35 @@ def test_schema_merges_the_installed_plugins_params() -> None:
     (branch,) = [b for b in plugin["allOf"] if b["if"]["properties"]["entry"]["const"] == "se3"]
     props = branch["then"]["properties"]["params"]["properties"]
     assert {"position_gain", "attitude_gain"} <= set(props)
+
+
+def test_unraisable_messages_stay_with_their_thread() -> None:
+    """Batches on several threads (the threads executor) each collect the errors of their own
+    plug-in steps (numba reports them from the thread that ran the step); the hook is the
+    previous one again afterwards."""
+    import sys
+    import threading
+    import types as pytypes
+
+    from mfcbench.control.registry import capture_unraisable
+
+    before = sys.unraisablehook
+    inside = threading.Barrier(2)
+    reported = threading.Barrier(2)
+    got: dict[str, list[str]] = {}
+
+    def batch(name: str) -> None:
+        with capture_unraisable() as caught:
+            inside.wait()  # both threads capture at once
+            info = pytypes.SimpleNamespace(exc_value=ValueError(f"from {name}"))
+            sys.unraisablehook(info)  # type: ignore[arg-type]
+            reported.wait()
+        got[name] = caught
+
+    threads = [threading.Thread(target=batch, args=(n,)) for n in ("a", "b")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert got == {"a": ["ValueError: from a"], "b": ["ValueError: from b"]}
+    assert sys.unraisablehook is before

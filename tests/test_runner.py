@@ -106,12 +106,15 @@ def test_auto_executor_runs_threads_for_a_small_study(serial_run: Path, tmp_path
     run_scenario(MC, out=out, workers=2)
     assert RunDir(out).manifest["executor"] == "threads"
     assert (out / "metrics.csv").read_bytes() == (serial_run / "metrics.csv").read_bytes()
-    assert choose_executor(16, 1) == "serial"
-    assert choose_executor(1, 2) == "serial"
-    assert choose_executor(100_000, 2) == "process"
-    edge = math.ceil(PROCESS_START_S / (PY_SETUP_S * 0.5))  # the rule at W = 2
-    assert choose_executor(edge - 1, 2) == "threads"
-    assert choose_executor(edge + 1, 2) == "process"
+    assert choose_executor(16, 1, 16 * 20_000) == "serial"
+    assert choose_executor(1, 2, 20_000) == "serial"
+    # the Monte Carlo study (600 runs of 20 s at 1 kHz): threads; 10,000 runs of 1 s: processes
+    assert choose_executor(600, 2, 600 * 20_000) == "threads"
+    assert choose_executor(10_000, 2, 10_000 * 1_000) == "process"
+    # the edge on 2 workers, Python-bound runs: P > S + P / 2 from P = 2 S on
+    edge = 2 * PROCESS_START_S / PY_SETUP_S
+    assert choose_executor(math.floor(edge) - 1, 2) == "threads"
+    assert choose_executor(math.ceil(edge) + 1, 2) == "process"
 
 
 def test_kill_and_resume_equals_uninterrupted(serial_run: Path, tmp_path: Path) -> None:

@@ -45,10 +45,12 @@ import numpy as np
 
 ExecutorName = Literal["auto", "serial", "threads", "process", "dask"]
 EXECUTORS: tuple[str, ...] = ("auto", "serial", "threads", "process", "dask")
-#: auto picks worker processes only when the Python-side set-up of the runs that the GIL
-#: serialises (about PY_SETUP_S per run, measured on the shipped studies) saves more than the
-#: start of the workers (about PROCESS_START_S each: interpreter, imports, kernel cache loads).
-PY_SETUP_S = 0.010
+#: The figures auto weighs (measured on this project's 2-core machine, Monte Carlo study):
+#: Python-side work per run that holds the GIL (its spec, packing, result files) [s],
+PY_SETUP_S = 0.005
+#: closed-loop kernel speed per core [simulation steps / s],
+KERNEL_STEPS_PER_S = 800_000.0
+#: start of one worker process (interpreter, imports, kernels loaded from the cache) [s].
 PROCESS_START_S = 2.5
 MAX_POOL_RESTARTS = 3
 #: How long to wait for a Dask scheduler given by --address [s].
@@ -153,23 +155,26 @@ def simulate_batch(
 Job = tuple[int, Sequence[Any], Sequence[bool]]
 
 
-def choose_executor(n_runs: int, workers: int | None = None) -> ExecutorName:
-    """The executor ``auto`` stands for, given the number of runs and of workers (default: the
-    CPU count).
+def choose_executor(n_runs: int, workers: int | None = None, n_steps: int = 0) -> ExecutorName:
+    """The executor ``auto`` stands for: ``n_runs`` runs of ``n_steps`` simulation steps in
+    all, on ``workers`` workers (default: the CPU count).
 
-    One core, or one run: ``serial``. Otherwise ``threads`` (all cores in this process), unless
-    processes pay off: with W workers, threads leave about ``n_runs x PY_SETUP_S`` of Python
-    work serialised on the GIL, processes share it out (a saving of that times 1 - 1/W) but pay
-    ``PROCESS_START_S`` per worker started two at a time on a machine of W cores, so
-    ``process`` when ``n_runs x PY_SETUP_S x (1 - 1/W) > PROCESS_START_S x W / 2``. With the
-    measured constants a 2-core machine takes processes from about 500 runs up. Dask is never
-    chosen automatically (it needs ``--executor dask``)."""
+    One worker, or one run: ``serial``. Otherwise the estimated wall times decide, with the
+    kernel's work K = n_steps / KERNEL_STEPS_PER_S and the Python work P = n_runs x PY_SETUP_S:
+    threads take max(K / W, P) (kernels in parallel, the Python parts one at a time on the
+    GIL), processes PROCESS_START_S x W / 2 + (K + P) / W (everything in parallel, after the
+    workers started two at a time). ``process`` only when it is the faster, i.e. for very many
+    short runs: on 2 cores the 600 runs of 20 s of the Monte Carlo study stay on threads
+    (7.5 s against 11.5 s), 10,000 runs of 1 s go to processes. Dask is never chosen
+    automatically (``--executor dask``)."""
     w = workers or os.cpu_count() or 1
     if w <= 1 or n_runs <= 1:
         return "serial"
-    if n_runs * PY_SETUP_S * (1.0 - 1.0 / w) > PROCESS_START_S * w / 2.0:
-        return "process"
-    return "threads"
+    kernel = n_steps / KERNEL_STEPS_PER_S
+    python = n_runs * PY_SETUP_S
+    threads = max(kernel / w, python)
+    processes = PROCESS_START_S * w / 2.0 + (kernel + python) / w
+    return "process" if processes < threads else "threads"
 
 
 def run_batches(
@@ -186,7 +191,9 @@ def run_batches(
     if not jobs:
         return
     if executor == "auto":
-        executor = choose_executor(sum(len(t) for _, t, _ in jobs), workers)
+        n_runs = sum(len(t) for _, t, _ in jobs)
+        steps = _scenario(text, filename).simulation.n_steps * n_runs
+        executor = choose_executor(n_runs, workers, steps)
     if executor == "serial":
         for index, tasks, keep in jobs:
             on_result(simulate_batch(text, filename, index, tasks, keep))

@@ -474,7 +474,7 @@ def _simulate_and_assemble(
     done_ids = done
     todo = [t for t in tasks if t.run_id not in done_ids]
     if executor == "auto":
-        executor = choose_executor(len(todo), workers)
+        executor = choose_executor(len(todo), workers, scenario.simulation.n_steps * len(todo))
     # batches: same airframe size and case together (equal padding), bounded size
     n_workers = 1 if executor == "serial" else (workers or os.cpu_count() or 1)
     size = batch_size or max(1, min(32, math.ceil(len(todo) / max(1, 2 * n_workers))))
