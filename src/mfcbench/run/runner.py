@@ -495,6 +495,8 @@ def _simulate_and_assemble(
     if todo and (executor == "process" or (executor == "dask" and address is None)):
         _compile_here(scenario, todo[0])
 
+    fresh: dict[str, dict[str, Any]] = {}  # the parts this call wrote, as written
+
     def on_result(outp: BatchOutput) -> None:
         nonlocal simulate_s, finished
         simulate_s += outp.seconds
@@ -503,6 +505,7 @@ def _simulate_and_assemble(
             outp.run_ids, outp.metrics, outp.histories, failures, strict=True
         ):
             part: dict[str, Any] = {"metrics": m}
+            fresh[run_id] = part
             if why is not None:
                 part["failure"] = why
             try:
@@ -540,7 +543,8 @@ def _simulate_and_assemble(
     runs = []
     for t in tasks:
         part_path = out_dir / "parts" / f"{t.run_id}.json"
-        data = read_json_file(part_path)
+        # parts of earlier calls (resume) are read back; this call's are still in memory
+        data = fresh[t.run_id] if t.run_id in fresh else read_json_file(part_path)
         values = check_part(data, NM)
         if values is None:
             raise RunError(f"{part_path}: damaged while the run was going on (run --resume again)")
