@@ -39,7 +39,10 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def start(out: Path, *extra: str, delay: str = "0.4") -> subprocess.Popen[str]:
+    """The run on local worker processes, unless ``extra`` names another executor."""
     cmd = [sys.executable, "-m", "mfcbench.cli", "run", str(MC), "--out", str(out), *OPTIONS]
+    if "--executor" not in extra:
+        extra = ("--executor", "process", *extra)
     return subprocess.Popen(
         [*cmd, "--workers", "2", "--batch-size", "1", *extra],
         cwd=ROOT,
@@ -104,6 +107,30 @@ def test_ctrl_c_exits_130_fast_without_worker_tracebacks_and_resume_completes(
     assert res.returncode == 0, res.stderr
     assert (out / "metrics.csv").read_bytes() == (reference / "metrics.csv").read_bytes()
     assert not list(out.glob(".*"))  # no lock, no temporary left
+
+
+def test_ctrl_c_on_a_threads_run_exits_130_and_resume_completes(
+    reference: Path, tmp_path: Path
+) -> None:
+    """The default executor's threads: the batch in the kernel ends, nothing more is written
+    or started, the command exits 130 at once with the resume command."""
+    out = tmp_path / "run"
+    proc = start(out, "--executor", "threads")
+    wait_parts(out, 2, proc)
+    t0 = time.time()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert time.time() - t0 < 10
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err
+    line = next(x for x in err.splitlines() if x.startswith("error: interrupted"))
+    words = shlex.split(line.split("`")[1])
+    assert words[words.index("--executor") + 1] == "threads"
+    res = subprocess.run(
+        [sys.executable, "-m", "mfcbench.cli", *words[1:]], cwd=ROOT, capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr
+    assert (out / "metrics.csv").read_bytes() == (reference / "metrics.csv").read_bytes()
 
 
 def test_ctrl_c_on_a_dask_run_prints_no_worker_traceback(tmp_path: Path) -> None:
