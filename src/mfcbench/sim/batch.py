@@ -179,9 +179,18 @@ def default_threads() -> int:
     return max(n, 1)
 
 
-def simulate_runs(specs: Sequence[RunSpec], *, threads: int | None = None) -> list[RunResult]:
+def simulate_runs(
+    specs: Sequence[RunSpec],
+    *,
+    threads: int | None = None,
+    loop: Callable[..., None] | None = None,
+) -> list[RunResult]:
     """Simulate every run, one kernel call per chunk of runs; runs may differ in everything but
     the step count per history row (the history array is padded to the longest run).
+
+    loop: the kernel called with run_batch's arguments for each chunk (default the staged loop
+    :func:`mfcbench.sim.loop.run_batch`; :func:`mfcbench.sim.vector_loop.vector_loop` takes the
+    same).
 
     threads: how many threads simulate the batch in this process (the compiled loop releases
     the GIL); None: :func:`default_threads` (every core). 1 runs the whole batch in one call on
@@ -203,7 +212,7 @@ def simulate_runs(specs: Sequence[RunSpec], *, threads: int | None = None) -> li
         for group in dict.fromkeys(keys):
             idx = [i for i, k in enumerate(keys) if k == group]
             group_specs = [specs[i] for i in idx]
-            for i, r in zip(idx, simulate_runs(group_specs, threads=threads), strict=True):
+            for i, r in zip(idx, simulate_runs(group_specs, threads=threads, loop=loop), strict=True):
                 out[i] = r
         return [r for r in out if r is not None]
     n_steps = steps[0]
@@ -221,7 +230,7 @@ def simulate_runs(specs: Sequence[RunSpec], *, threads: int | None = None) -> li
         if failures:
             ok = [b for b in range(nb) if b not in failures]
             flown_specs = [specs[b] for b in ok]
-            flown = dict(zip(ok, simulate_runs(flown_specs, threads=threads), strict=True))
+            flown = dict(zip(ok, simulate_runs(flown_specs, threads=threads, loop=loop), strict=True))
             return [flown[b] if b in flown else _failed(specs[b], failures[b]) for b in range(nb)]
     windows = max(max(s.controller.window for s in specs), 3)
     p = np.zeros((nb, ix.NP))
@@ -372,6 +381,7 @@ def simulate_runs(specs: Sequence[RunSpec], *, threads: int | None = None) -> li
     out_status = np.zeros(nb, dtype=np.int64)
     caught = _call_loop(
         threads,
+        loop or run_batch,
         (
             p,
             rot,
@@ -430,7 +440,7 @@ def _chunks(nb: int, threads: int) -> list[tuple[int, int]]:
     return [(i, min(i + size, nb)) for i in range(0, nb, size)]
 
 
-def _call_loop(threads: int, args: tuple[Any, ...]) -> list[str]:
+def _call_loop(threads: int, loop: Callable[..., None], args: tuple[Any, ...]) -> list[str]:
     """The staged loop over the batch, in chunks of runs on ``threads`` threads (a run's numbers
     do not depend on its chunk: each run seeds numba's per-thread generator and resets its
     scratch). Returns the messages of the exceptions raised inside plug-in steps, in run order
@@ -445,7 +455,7 @@ def _call_loop(threads: int, args: tuple[Any, ...]) -> list[str]:
         part = tuple(a if k in _SHARED_ARGS else a[i0:i1] for k, a in enumerate(args))
         local.chunk = c
         try:
-            run_batch(*part)
+            loop(*part)
         finally:
             local.chunk = None
 
