@@ -37,3 +37,13 @@ def piece(func: F) -> F:
     function, so that each equation is written once, and inside a loop over vehicles the piece
     becomes straight-line code that LLVM can vectorise. Pieces take and return scalars only."""
     return numba.njit(inline="always", error_model="numpy", nogil=True)(func)  # type: ignore[return-value]
+
+
+def inline_leaf(func: F) -> F:
+    """A ``leaf_kernel`` inlined into every caller at numba IR level (``inline="always"``): for
+    the small stage helpers called many times per controller sample (the channel law, the
+    estimator windows), where the call itself (every array argument passed as a struct) costs
+    more than the work. Not cached on its own: it is compiled as part of each caller."""
+    options: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
+                               "_nrt": False}  # fmt: skip
+    return numba.njit(**options)(func)  # type: ignore[no-any-return]

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import kernel
+from .._jit import leaf_kernel
 from ..sim.contracts import LEVEL_U
 from .geometry import Airframe
 
@@ -81,7 +81,7 @@ def check_mixer(theta: NDArray[np.float64], what: str = "layout") -> float:
     return cond
 
 
-@kernel
+@leaf_kernel
 def _max_step(base, direction, lo, hi):
     """Largest k in [0, 1] with lo <= base + k direction <= hi (0 if base is infeasible)."""
     k = 1.0
@@ -94,7 +94,7 @@ def _max_step(base, direction, lo, hi):
     return k
 
 
-@kernel
+@leaf_kernel
 def _repair(base, null, lo, hi):
     """Move ``base`` along each null direction (one pass) towards the box [lo, hi]: the closest
     point to the current one on that line (exact for a one-dimensional null space). Returns
@@ -121,7 +121,7 @@ def _repair(base, null, lo, hi):
     return True
 
 
-@kernel
+@leaf_kernel
 def allocate_into(u, pinv, null, null3, lo, hi, work, omega):
     """Rotor speeds omega [rad/s] for the inputs u (4,) as described in the module docstring.
 
@@ -288,7 +288,7 @@ class Mixer:
         return out
 
 
-@kernel
+@leaf_kernel
 def allocation_stage(level, cmd, pinv, null, null3, theta, lo, hi, work, omega_cmd, u_applied):
     """The allocation stage of the closed loop: a command at ``level`` -> omega_cmd (nmax,)
     [rad/s] and the inputs it delivers on the nominal mixer, u_applied = Theta omega_cmd^2

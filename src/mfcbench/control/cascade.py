@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from ..angles import wrap_angle
 from ..references.base import REF_ACC, REF_POS, REF_VEL, REF_YAW, REF_YAW_ACC, REF_YAW_RATE
 from ..sim.contracts import (
@@ -112,7 +112,7 @@ def cascade_init(truth0, uz_hold, ob, cs, cx, buf_y, buf_v, buf_vd):
     cs[CH_Y, S_BETA_PREV] = uz_hold / m_nom
 
 
-@leaf_kernel
+@inline_leaf
 def _fill_estimates(est, ready, ch, weights, buf_y, buf_v, buf_vd, nbuf):
     """est = (ready, F_hat, F_hat_delta) of channel ch from the algebraic windows."""
     if ready:
@@ -123,7 +123,7 @@ def _fill_estimates(est, ready, ch, weights, buf_y, buf_v, buf_vd, nbuf):
         est[0] = 0.0
 
 
-@leaf_kernel
+@inline_leaf
 def _push(buf, ch, count, value, nw):
     """Append to the channel's sliding window of nw samples (oldest first)."""
     if count < nw:
@@ -134,7 +134,7 @@ def _push(buf, ch, count, value, nw):
         buf[ch, nw - 1] = value
 
 
-@leaf_kernel
+@inline_leaf
 def _position_channel(kind, ch, g, cs, est, xhat, ref, i, fbar, beta, dtc, g_ff):
     """Channel x, y or z (ch is also the axis): estimated position and velocity, the oracle
     acceleration, and the reference row i with its derivatives."""
@@ -157,7 +157,7 @@ def _position_channel(kind, ch, g, cs, est, xhat, ref, i, fbar, beta, dtc, g_ff)
     )
 
 
-@leaf_kernel
+@inline_leaf
 def _window_state(g, ob, cx, nw):
     """(ready, nbuf) of the algebraic windows."""
     algebraic = int(g[0, G_DIFF]) == DIFF_ALGEBRAIC
@@ -271,7 +271,7 @@ def _attitude_loop(
             )
 
 
-@leaf_kernel
+@inline_leaf
 def _write_diag(cs, phi_r, theta_r, clipped, diag):
     diag[DG_PHI_R] = phi_r
     diag[DG_THETA_R] = theta_r

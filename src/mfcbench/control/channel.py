@@ -23,7 +23,7 @@ beta u(t - dt) [- Fbar(t - dt)] (alpha for iPID), with y'' from the selected est
 
 from __future__ import annotations
 
-from .._jit import kernel
+from .._jit import inline_leaf, leaf_kernel
 from .layout import (
     CH_Z,
     DIFF_ALGEBRAIC,
@@ -59,13 +59,13 @@ from .layout import (
 )
 
 
-@kernel
+@leaf_kernel
 def sat(v):
     """Unit saturation, the boundary-layer replacement of sign()."""
     return min(1.0, max(-1.0, v))
 
 
-@kernel
+@inline_leaf
 def algebraic_estimate(ch, wy, wv, buf_yd, buf_v, nbuf):
     """Fliess-Join windowed estimate of F in y'' = F + v over the last nbuf samples of the
     measured rate y' and of the held input v (weights from control.config.algebraic_weights):
@@ -76,7 +76,7 @@ def algebraic_estimate(ch, wy, wv, buf_yd, buf_v, nbuf):
     return f
 
 
-@kernel
+@inline_leaf
 def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, dt, g_ff):
     """Advance channel ``ch`` by one controller sample and return its input u_q.
 
@@ -156,7 +156,7 @@ def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, 
     return u
 
 
-@kernel
+@leaf_kernel
 def channel_gravity_ff(ch, g_nominal):
     """The PID baseline's only model knowledge: gravity on the z channel."""
     return g_nominal if ch == CH_Z else 0.0

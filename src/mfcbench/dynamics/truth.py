@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel
+from .._jit import kernel, leaf_kernel
 from .attitude import euler_rates, euler_to_rot, quat_to_euler
 from .indices import (
     MODEL_SIMPLIFIED,
@@ -50,7 +50,7 @@ def _wrap(a):
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@kernel
+@leaf_kernel
 def truth_into(x, p, rot, cmd, dist, omega, dx, truth, spf):
     """Fill truth (NT,) from the state x. rot, cmd, dist, omega and dx are only used when spf
     is true (dx then holds dx/dt at x under cmd and dist, omega the rotor speeds)."""

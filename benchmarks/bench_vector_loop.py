@@ -1,0 +1,114 @@
+"""Closed-loop throughput of the vectorised loop (mfcbench.sim.vector_loop) against the staged loop.
+
+(a) a batch of 1,000 runs of the SMC-MFC cascade (controller at 200 Hz, finite-difference
+estimator), full model with every effect, X4 with OS4 parameters, 1 kHz RK4, 3 m/s wind, circle
+reference: vehicle-steps per second of CPU time (per core); target 2 million.
+(b) like for like with RotorPy (bench_rotorpy: Crazyflie, aerodynamics on, no gyroscopic moment,
+500 Hz): the PID cascade at 500 Hz with the controller at every step, 1 m/s wind, a batch of
+1,000 and one vehicle; target 2,000 x RotorPy's steps/s.
+Best of a few repetitions, CPU time of this process (NUMBA_NUM_THREADS=1 from run.py): the
+machine is shared, so wall-clock figures would measure the neighbours."""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+
+from control_helpers import controller
+from mfcbench import Effects, Plant, make_airframe
+from mfcbench.control.config import ChannelGains, ControllerConfig
+from mfcbench.metrics import M_DIVERGED
+from mfcbench.references import Circle, Trajectory3D, YawRate
+from mfcbench.sim.batch import RunSpec, simulate_runs
+from mfcbench.sim.vector_loop import simulate_runs_vector
+
+TARGET_BATCH = 2_000_000
+TARGET_RATIO = 2_000
+
+
+def specs(case: str, n: int, duration: float) -> list[RunSpec]:
+    """n copies (different wind) of the benchmark run of ``case`` ("smc_mfc" or "pid500")."""
+    if case == "smc_mfc":
+        plant = Plant(make_airframe("X4"), effects=Effects())
+        cfg = controller("smc_mfc", dt_s=0.005)
+        dt, wind0 = 1e-3, 3.0
+    else:
+        plant = Plant(make_airframe("X4", "crazyflie"), effects=Effects(gyroscopic=False))
+        # the README's PID bandwidths (the control_helpers ones are too fast for its motors)
+        g = dict(zip(("x", "y", "z", "phi", "theta", "psi"), (1.5, 1.5, 1.5, 8.0, 8.0, 4.0)))
+        gains = {ch: ChannelGains.from_bandwidth(w) for ch, w in g.items()}
+        cfg = ControllerConfig(name="PID", kind="pid", gains=gains, dt_s=0.002)
+        dt, wind0 = 2e-3, 1.0
+    ref = Trajectory3D(Circle((0, 0, 1), 0.5, 8.0, ramp_time=2.0), YawRate(0.2))
+    k = round(duration / cfg.dt_s) + 1
+    out = []
+    for b in range(n):
+        dist = np.zeros((k, 9))
+        dist[:, 0] = wind0 * (1.0 + 0.1 * (b % 7))
+        out.append(
+            RunSpec(plant, cfg, ref, duration_s=duration, dt_s=dt, dist=dist, history_stride=10)
+        )
+    return out
+
+
+def _rate(fn, runs: list[RunSpec], repeats: int) -> tuple[float, int]:  # type: ignore[no-untyped-def]
+    steps = sum(s.n_steps for s in runs)
+    best = 0.0
+    diverged = 0
+    for _ in range(repeats):
+        c0 = time.process_time()
+        res = fn(runs)
+        best = max(best, steps / (time.process_time() - c0))
+        diverged = sum(int(r.metrics[M_DIVERGED] > 0.5) for r in res)
+    return best, diverged
+
+
+def run(repeats: int = 3) -> dict[str, float]:
+    for case in ("smc_mfc", "pid500"):
+        simulate_runs_vector(specs(case, 2, 0.1))  # compile or load the cache
+        simulate_runs_vector(specs(case, 1, 0.1))
+        simulate_runs(specs(case, 1, 0.1))
+    out: dict[str, float] = {}
+    batch = specs("smc_mfc", 1000, 2.0)
+    out["smc_mfc_batch"], out["smc_mfc_div"] = _rate(simulate_runs_vector, batch, repeats)
+    out["smc_mfc_staged"], _ = _rate(simulate_runs, batch[:100], repeats)
+    batch = specs("pid500", 1000, 4.0)
+    out["pid_batch"], out["pid_div"] = _rate(simulate_runs_vector, batch, repeats)
+    one = specs("pid500", 1, 200.0)
+    out["pid_one"], _ = _rate(simulate_runs_vector, one, repeats)
+    out["pid_one_staged"], _ = _rate(simulate_runs, one, repeats)
+    return out
+
+
+def report(r: dict[str, float], rotorpy: float | None) -> list[str]:
+    lines = [
+        f"vectorised closed loop, batch of 1000, SMC-MFC cascade (200 Hz), full model, wind: "
+        f"{r['smc_mfc_batch']:,.0f} vehicle-steps/s per core (target {TARGET_BATCH:,}); "
+        f"staged loop {r['smc_mfc_staged']:,.0f}; diverged runs: {r['smc_mfc_div']:.0f}",
+        f"vectorised closed loop, Crazyflie PID at 500 Hz (controller every step), batch of "
+        f"1000: {r['pid_batch']:,.0f} vehicle-steps/s per core; one vehicle "
+        f"{r['pid_one']:,.0f} steps/s (staged loop {r['pid_one_staged']:,.0f}); diverged "
+        f"runs: {r['pid_div']:.0f}",
+    ]
+    if rotorpy:
+        lines.append(
+            f"  against RotorPy ({rotorpy:,.0f} steps/s, same run): batch "
+            f"{r['pid_batch'] / rotorpy:,.0f}x, one vehicle {r['pid_one'] / rotorpy:,.0f}x, "
+            f"staged loop one vehicle {r['pid_one_staged'] / rotorpy:,.0f}x "
+            f"(target {TARGET_RATIO:,}x)"
+        )
+    return lines
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    import bench_rotorpy
+
+    res = run()
+    print("\n".join(report(res, bench_rotorpy.steps_per_s())))
+    print(f"load: {os.getloadavg()}")

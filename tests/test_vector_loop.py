@@ -1,0 +1,99 @@
+"""The vectorised closed loop (mfcbench.sim.vector_loop) against the staged loop: the same runs
+give the same metrics and histories bit for bit, whatever the batch size and the lane a run
+takes in its block; runs it does not take are refused with the reason or sent to the staged
+loop."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mfcbench import Effects, Plant, make_airframe
+from mfcbench.estimation.config import EstimatorConfig
+from mfcbench.metrics import M_DIVERGED
+from mfcbench.references import Circle, Trajectory3D, YawRate
+from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
+from mfcbench.sim.vector_loop import simulate_runs_vector, vector_support
+
+from .control_helpers import controller
+
+PLANT = Plant(make_airframe("X4"), effects=Effects())
+REF = Trajectory3D(Circle((0, 0, 2), 1.0, 6.0, ramp_time=0.5), YawRate(0.3))
+DURATION = 0.6
+
+
+def _wind(speed: float, k: int) -> np.ndarray:
+    d = np.zeros((k, 9))
+    d[:, 0] = speed
+    d[:, 1] = -0.5 * speed
+    return d
+
+
+def _specs() -> list[RunSpec]:
+    """PID and SMC-MFC on the healthy X4, wind off and a constant wind; one SMC-MFC run with a
+    rotor losing 30 % at 0.3 s (re-allocated) and one with an actuator delay."""
+    out = []
+    for kind in ("pid", "smc_mfc"):
+        cfg = controller(kind)
+        k = round(DURATION / cfg.dt_s) + 1
+        for wind in (0.0, 3.0):
+            out.append(RunSpec(PLANT, cfg, REF, duration_s=DURATION, dist=_wind(wind, k)))
+    base = out[-1]
+    out.append(
+        dataclasses.replace(base, fault_time_s=0.3, fault_effectiveness=(0.7, 1.0, 1.0, 1.0))
+    )
+    out.append(dataclasses.replace(base, actuator_delay_s=0.002))
+    return out
+
+
+def _same(a: RunResult, b: RunResult) -> bool:
+    return np.array_equal(a.metrics, b.metrics, equal_nan=True) and np.array_equal(
+        a.history, b.history, equal_nan=True
+    )
+
+
+@pytest.fixture(scope="module")
+def staged() -> list[RunResult]:
+    return simulate_runs(_specs())
+
+
+def test_equals_the_staged_loop_bit_for_bit(staged: list[RunResult]) -> None:
+    specs = _specs()
+    assert all(vector_support(s) is None for s in specs)
+    vec = simulate_runs_vector(specs, fallback=False)
+    for s, a, b in zip(specs, staged, vec, strict=True):
+        assert a.metrics[M_DIVERGED] == 0.0
+        assert _same(a, b), (s.controller.kind, s.fault_time_s, s.actuator_delay_s)
+
+
+def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) -> None:
+    """A run alone (a block of one lane), and at lanes 0, 15, 16 and 19 of a batch of 20 whose
+    other runs differ (two blocks of 16, the second part-filled)."""
+    specs = _specs()
+    one = simulate_runs_vector([specs[3]], fallback=False)[0]
+    assert _same(one, staged[3])
+    batch = [specs[i % len(specs)] for i in range(20)]
+    for lane in (0, 15, 16, 19):
+        batch[lane] = specs[3]
+    res = simulate_runs_vector(batch, fallback=False, threads=2)
+    for lane in (0, 15, 16, 19):
+        assert _same(res[lane], staged[3]), lane
+    assert _same(res[1], staged[1])
+
+
+def test_unsupported_runs_are_refused_or_sent_to_the_staged_loop(
+    staged: list[RunResult],
+) -> None:
+    noisy = dataclasses.replace(_specs()[0], noise_std=np.full(12, 0.01), seed=3)
+    ekf = dataclasses.replace(_specs()[0], estimation=EstimatorConfig(kind="ekf"))
+    simplified = dataclasses.replace(_specs()[0], plant=Plant(PLANT.airframe, model="simplified"))
+    assert "noise" in (vector_support(noisy) or "")
+    assert "estimation: ideal" in (vector_support(ekf) or "")
+    assert "full model" in (vector_support(simplified) or "")
+    with pytest.raises(ValueError, match="run 1 .*noise"):
+        simulate_runs_vector([_specs()[0], noisy], fallback=False)
+    mixed = simulate_runs_vector([_specs()[0], noisy])
+    assert _same(mixed[0], staged[0])
+    assert _same(mixed[1], simulate_runs([noisy])[0])
