@@ -40,8 +40,8 @@ def specs(case: str, n: int, duration: float) -> list[RunSpec]:
     else:
         plant = Plant(make_airframe("X4", "crazyflie"), effects=Effects(gyroscopic=False))
         # the README's PID bandwidths (the control_helpers ones are too fast for its motors)
-        g = dict(zip(("x", "y", "z", "phi", "theta", "psi"), (1.5, 1.5, 1.5, 8.0, 8.0, 4.0)))
-        gains = {ch: ChannelGains.from_bandwidth(w) for ch, w in g.items()}
+        bw = {"x": 1.5, "y": 1.5, "z": 1.5, "phi": 8.0, "theta": 8.0, "psi": 4.0}
+        gains = {ch: ChannelGains.from_bandwidth(w) for ch, w in bw.items()}
         cfg = ControllerConfig(name="PID", kind="pid", gains=gains, dt_s=0.002)
         dt, wind0 = 2e-3, 1.0
     ref = Trajectory3D(Circle((0, 0, 1), 0.5, 8.0, ramp_time=2.0), YawRate(0.2))

@@ -17,6 +17,7 @@ import bench_plugin
 import bench_rotorpy
 import bench_sensing
 import bench_study
+import bench_vector_loop
 import cold
 
 
@@ -34,7 +35,10 @@ def main() -> None:
         f"batch of 1000 vehicles, one after another (scalar kernel): "
         f"{r['batch_vehicle_steps_per_s']:,.0f} vehicle-steps/s (target 1,000,000)"
     )
-    vector(r)
+    rp = vector(r)
+    print(f"load (uptime): {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    for line in bench_vector_loop.report(bench_vector_loop.run(), rp):
+        print(line)
     s = bench_study.run()
     print(
         f"closed-loop kernel: cold compile {cold.cold_seconds(cold.STUDY):.2f} s "
@@ -112,9 +116,10 @@ def _vector_run(threads: int, wide: bool = False) -> dict[str, float]:
     return json.loads(res.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
 
 
-def vector(r: dict[str, float]) -> None:
+def vector(r: dict[str, float]) -> float | None:
     """The vectorised batch kernel (mfcbench.simulate_batch): per core = per second of CPU
-    time of the process, so the figure does not depend on what else runs on the machine."""
+    time of the process, so the figure does not depend on what else runs on the machine.
+    Returns RotorPy's steps/s measured here (None when it is not installed)."""
     target = 10_000_000
     one = _vector_run(1)
     two = _vector_run(2)
@@ -148,6 +153,7 @@ def vector(r: dict[str, float]) -> None:
             f"batch kernel {one['batch_per_core'] / rp:,.0f}x, one vehicle (scalar kernel) "
             f"{r['single_steps_per_s'] / rp:,.0f}x"
         )
+    return rp
 
 
 if __name__ == "__main__":

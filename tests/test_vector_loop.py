@@ -92,7 +92,7 @@ def test_unsupported_runs_are_refused_or_sent_to_the_staged_loop(
     assert "noise" in (vector_support(noisy) or "")
     assert "estimation: ideal" in (vector_support(ekf) or "")
     assert "full model" in (vector_support(simplified) or "")
-    with pytest.raises(ValueError, match="run 1 .*noise"):
+    with pytest.raises(ValueError, match=r"run 1 .*noise"):
         simulate_runs_vector([_specs()[0], noisy], fallback=False)
     mixed = simulate_runs_vector([_specs()[0], noisy])
     assert _same(mixed[0], staged[0])

@@ -46,4 +46,4 @@ def inline_leaf(func: F) -> F:
     more than the work. Not cached on its own: it is compiled as part of each caller."""
     options: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
                                "_nrt": False}  # fmt: skip
-    return numba.njit(**options)(func)  # type: ignore[no-any-return]
+    return numba.njit(**options)(func)
