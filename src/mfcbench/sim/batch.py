@@ -244,12 +244,22 @@ def simulate_runs(
     theta = np.zeros((nb, 2, 4, nmax))
     null_dim = 0
     mixers = []
+    # one Mixer (an SVD and a pseudo-inverse), plant vector and controller packing per distinct
+    # object of the batch, not per run (runs share airframes, plants and controllers)
+    mixer_cache: dict[tuple[int, tuple[float, ...] | None], Mixer] = {}
+
+    def mixer(nominal: Airframe, eff: tuple[float, ...] | None) -> Mixer:
+        key = (id(nominal), eff)
+        if key not in mixer_cache:
+            mixer_cache[key] = Mixer(nominal, None if eff is None else np.asarray(eff, float))
+        return mixer_cache[key]
+
     for s in specs:
         nominal = s.nominal or s.plant.airframe
-        healthy = Mixer(nominal)
+        healthy = mixer(nominal, None)
         faulty = healthy
         if s.fault_effectiveness is not None and s.reallocate:
-            faulty = Mixer(nominal, np.asarray(s.fault_effectiveness, float))
+            faulty = mixer(nominal, tuple(float(e) for e in s.fault_effectiveness))
         mixers.append((healthy, faulty))
         null_dim = max(null_dim, healthy.null3.shape[1], faulty.null3.shape[1])
     null = np.zeros((nb, 2, nmax, max(null_dim, 1)))
@@ -267,10 +277,14 @@ def simulate_runs(
     ep = np.zeros((nb, EL.NEP))
     seeds = np.zeros(nb, dtype=np.int64)
     lim = np.zeros((nb, C.NL))
+    plant_cache: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+    ctrl_cache: dict[tuple[int, int, int, float], tuple[NDArray[np.float64], ...]] = {}
     for b, s in enumerate(specs):
         a = s.plant.airframe
         n = a.n_rotors
-        p[b], rot[b, :n] = pack_plant(s.plant)
+        if id(s.plant) not in plant_cache:
+            plant_cache[id(s.plant)] = pack_plant(s.plant)
+        p[b], rot[b, :n] = plant_cache[id(s.plant)]
         if s.fault_effectiveness is not None:
             eff = np.asarray(s.fault_effectiveness, float) * np.asarray(
                 s.plant.effectiveness or np.ones(n)
@@ -301,15 +315,19 @@ def simulate_runs(
         cascade_cfg = s.controller
         if isinstance(cascade_cfg, PluginControllerConfig):
             cascade_cfg = cascade_cfg.inner_config()
-        gains[b], opts[b], alg[b] = pack_controller(
-            cascade_cfg,
-            s.dt_s,
-            nominal.mass_kg,
-            nominal.inertia_kgm2,
-            s.plant.gravity,
-            max_thrust,
-            windows,
-        )
+        # keyed by the run's own (live) objects; a plug-in's inner configuration is made anew
+        ckey = (id(s.controller), id(nominal), id(s.plant), s.dt_s)
+        if ckey not in ctrl_cache:
+            ctrl_cache[ckey] = pack_controller(
+                cascade_cfg,
+                s.dt_s,
+                nominal.mass_kg,
+                nominal.inertia_kgm2,
+                s.plant.gravity,
+                max_thrust,
+                windows,
+            )
+        gains[b], opts[b], alg[b] = ctrl_cache[ckey]
         for k, mx in enumerate((healthy, faulty)):
             nn = mx.pinv.shape[0]
             pinv[b, k, :nn] = mx.pinv
