@@ -25,7 +25,7 @@ from mfcbench.control.config import ChannelGains, ControllerConfig
 from mfcbench.metrics import M_DIVERGED
 from mfcbench.references import Circle, Trajectory3D, YawRate
 from mfcbench.sim.batch import RunSpec, simulate_runs
-from mfcbench.sim.vector_loop import simulate_runs_vector
+from mfcbench.sim.vector_loop import simulate_runs_vector, vector_loop
 
 TARGET_BATCH = 2_000_000
 TARGET_RATIO = 2_000
@@ -68,6 +68,19 @@ def _rate(fn, runs: list[RunSpec], repeats: int) -> tuple[float, int]:  # type: 
     return best, diverged
 
 
+def _kernel_rate(runs: list[RunSpec], repeats: int) -> float:
+    """The vectorised kernel alone (the arrays packed once by simulate_runs)."""
+    captured: list[tuple[object, ...]] = []
+    simulate_runs(runs, loop=lambda *a: captured.append(a))
+    steps = sum(s.n_steps for s in runs)
+    best = 0.0
+    for _ in range(repeats):
+        c0 = time.process_time()
+        vector_loop(*captured[0])
+        best = max(best, steps / (time.process_time() - c0))
+    return best
+
+
 def run(repeats: int = 3) -> dict[str, float]:
     for case in ("smc_mfc", "pid500"):
         simulate_runs_vector(specs(case, 2, 0.1))  # compile or load the cache
@@ -76,9 +89,11 @@ def run(repeats: int = 3) -> dict[str, float]:
     out: dict[str, float] = {}
     batch = specs("smc_mfc", 1000, 2.0)
     out["smc_mfc_batch"], out["smc_mfc_div"] = _rate(simulate_runs_vector, batch, repeats)
+    out["smc_mfc_kernel"] = _kernel_rate(batch, repeats)
     out["smc_mfc_staged"], _ = _rate(simulate_runs, batch[:100], repeats)
     batch = specs("pid500", 1000, 4.0)
     out["pid_batch"], out["pid_div"] = _rate(simulate_runs_vector, batch, repeats)
+    out["pid_kernel"] = _kernel_rate(batch, repeats)
     one = specs("pid500", 1, 200.0)
     out["pid_one"], _ = _rate(simulate_runs_vector, one, repeats)
     out["pid_one_staged"], _ = _rate(simulate_runs, one, repeats)
@@ -88,17 +103,20 @@ def run(repeats: int = 3) -> dict[str, float]:
 def report(r: dict[str, float], rotorpy: float | None) -> list[str]:
     lines = [
         f"vectorised closed loop, batch of 1000, SMC-MFC cascade (200 Hz), full model, wind: "
-        f"{r['smc_mfc_batch']:,.0f} vehicle-steps/s per core (target {TARGET_BATCH:,}); "
-        f"staged loop {r['smc_mfc_staged']:,.0f}; diverged runs: {r['smc_mfc_div']:.0f}",
+        f"{r['smc_mfc_batch']:,.0f} vehicle-steps/s per core (target {TARGET_BATCH:,}; "
+        f"kernel alone {r['smc_mfc_kernel']:,.0f}); staged loop {r['smc_mfc_staged']:,.0f}; "
+        f"diverged runs: {r['smc_mfc_div']:.0f}",
         f"vectorised closed loop, Crazyflie PID at 500 Hz (controller every step), batch of "
-        f"1000: {r['pid_batch']:,.0f} vehicle-steps/s per core; one vehicle "
+        f"1000: {r['pid_batch']:,.0f} vehicle-steps/s per core (kernel alone "
+        f"{r['pid_kernel']:,.0f}); one vehicle "
         f"{r['pid_one']:,.0f} steps/s (staged loop {r['pid_one_staged']:,.0f}); diverged "
         f"runs: {r['pid_div']:.0f}",
     ]
     if rotorpy:
         lines.append(
             f"  against RotorPy ({rotorpy:,.0f} steps/s, same run): batch "
-            f"{r['pid_batch'] / rotorpy:,.0f}x, one vehicle {r['pid_one'] / rotorpy:,.0f}x, "
+            f"{r['pid_batch'] / rotorpy:,.0f}x (kernel alone {r['pid_kernel'] / rotorpy:,.0f}x), "
+            f"one vehicle {r['pid_one'] / rotorpy:,.0f}x, "
             f"staged loop one vehicle {r['pid_one_staged'] / rotorpy:,.0f}x "
             f"(target {TARGET_RATIO:,}x)"
         )
