@@ -568,11 +568,12 @@ def _lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd:
     ]
 
 
-def vector_loop(*args: Any, threads: int | None = None) -> None:
+def vector_loop(*args: Any, threads: int | None = None, block: int | None = None) -> None:
     """:func:`mfcbench.sim.loop.run_batch`'s arguments (the plug-in arguments are ignored) for
     runs that :func:`vector_support` accepts, every run with the same step count and dt; fills
     out_metrics and out_hist as run_batch does. Blocks are shared among ``threads`` threads
-    (default numba.get_num_threads())."""
+    (default numba.get_num_threads()); ``block``: runs per block (default 16, 1 for a single
+    run)."""
     (p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi, refs,
      ref_id, dist, noise_std, noise_bias, _sp, _ep, _seeds, lim, mplan, out_metrics,
      out_hist) = args[:25]  # fmt: skip
@@ -584,7 +585,7 @@ def vector_loop(*args: Any, threads: int | None = None) -> None:
     if np.any(lim[:, L_NSTEPS] != lim[0, L_NSTEPS]) or np.any(lim[:, L_DT] != lim[0, L_DT]):
         raise ValueError("the vectorised loop needs one step count and dt for the batch")
     nmax = rot.shape[1]
-    vb = bk.BLOCK if nb > 1 else 1
+    vb = block or (bk.BLOCK if nb > 1 else 1)
     run = _kernel(nmax, vb)
     nblocks = (nb + vb - 1) // vb
     nt = max(1, min(threads or numba.get_num_threads(), nblocks))
