@@ -71,7 +71,7 @@ def _rate(fn, runs: list[RunSpec], repeats: int) -> tuple[float, int]:  # type: 
 def _kernel_rate(runs: list[RunSpec], repeats: int) -> float:
     """The vectorised kernel alone (the arrays packed once by simulate_runs)."""
     captured: list[tuple[object, ...]] = []
-    simulate_runs(runs, loop=lambda *a: captured.append(a))
+    simulate_runs(runs, threads=1, loop=lambda *a: captured.append(a))
     steps = sum(s.n_steps for s in runs)
     best = 0.0
     for _ in range(repeats):

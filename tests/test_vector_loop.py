@@ -77,10 +77,14 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
     batch = [specs[i % len(specs)] for i in range(20)]
     for lane in (0, 15, 16, 19):
         batch[lane] = specs[3]
-    res = simulate_runs_vector(batch, fallback=False, threads=2)
+    res = simulate_runs_vector(batch, fallback=False, threads=1)  # one chunk: blocks 16 + 4
     for lane in (0, 15, 16, 19):
         assert _same(res[lane], staged[3]), lane
     assert _same(res[1], staged[1])
+    # chunks of runs on two threads (other blocks, other lanes)
+    res = simulate_runs_vector(batch, fallback=False, threads=2)
+    for lane in (0, 15, 16, 19):
+        assert _same(res[lane], staged[3]), lane
 
 
 def test_unsupported_runs_are_refused_or_sent_to_the_staged_loop(

@@ -212,7 +212,8 @@ def simulate_runs(
         for group in dict.fromkeys(keys):
             idx = [i for i, k in enumerate(keys) if k == group]
             group_specs = [specs[i] for i in idx]
-            for i, r in zip(idx, simulate_runs(group_specs, threads=threads, loop=loop), strict=True):
+            done = simulate_runs(group_specs, threads=threads, loop=loop)
+            for i, r in zip(idx, done, strict=True):
                 out[i] = r
         return [r for r in out if r is not None]
     n_steps = steps[0]
@@ -230,7 +231,8 @@ def simulate_runs(
         if failures:
             ok = [b for b in range(nb) if b not in failures]
             flown_specs = [specs[b] for b in ok]
-            flown = dict(zip(ok, simulate_runs(flown_specs, threads=threads, loop=loop), strict=True))
+            done = simulate_runs(flown_specs, threads=threads, loop=loop)
+            flown = dict(zip(ok, done, strict=True))
             return [flown[b] if b in flown else _failed(specs[b], failures[b]) for b in range(nb)]
     windows = max(max(s.controller.window for s in specs), 3)
     p = np.zeros((nb, ix.NP))

@@ -638,8 +638,9 @@ def simulate_runs_vector(
     specs: Sequence[sb.RunSpec], *, fallback: bool = True, threads: int | None = None
 ) -> list[sb.RunResult]:
     """:func:`mfcbench.sim.batch.simulate_runs` through the vectorised loop: the same results,
-    bit for bit. Runs it does not take (:func:`vector_support`) go to the staged loop when
-    ``fallback``, else raise ValueError naming the first such run and the reason."""
+    bit for bit (``threads`` as there: chunks of runs on threads of this process). Runs it does
+    not take (:func:`vector_support`) go to the staged loop when ``fallback``, else raise
+    ValueError naming the first such run and the reason."""
     reasons = [vector_support(s) for s in specs]
     bad = [i for i, r in enumerate(reasons) if r is not None]
     if bad and not fallback:
@@ -649,11 +650,12 @@ def simulate_runs_vector(
     ok = [i for i, r in enumerate(reasons) if r is None]
 
     def loop(*args: Any) -> None:
-        vector_loop(*args, threads=threads)
+        # simulate_runs shares chunks of runs among its threads: one thread per chunk here
+        vector_loop(*args, threads=1)
 
     for idx, runner in ((ok, loop), (bad, None)):
         if idx:
-            res = sb.simulate_runs([specs[i] for i in idx], loop=runner)
+            res = sb.simulate_runs([specs[i] for i in idx], threads=threads, loop=runner)
             for i, r in zip(idx, res, strict=True):
                 out[i] = r
     return [r for r in out if r is not None]
