@@ -75,34 +75,48 @@ def test_input_delay_costs_w_c_times_the_delay() -> None:
     assert base.phase_margin_deg - late.phase_margin_deg == pytest.approx(loss, rel=0.1)
 
 
-def _mfc(w_att: float) -> ControllerConfig:
+def _mfc(w_att: float, estimator_input: str = "commanded") -> ControllerConfig:
     gains = {ch: ChannelGains.from_bandwidth(2.0) for ch in ("x", "y", "z")}
     gains |= {ch: ChannelGains.from_bandwidth(w_att) for ch in ("phi", "theta")}
     gains["psi"] = ChannelGains.from_bandwidth(4.0)
-    return ControllerConfig("rmfc", "rmfc", gains, dt_s=0.005, filter_tau_s=0.005)
+    return ControllerConfig(
+        "rmfc",
+        "rmfc",
+        gains,
+        dt_s=0.005,
+        filter_tau_s=0.005,
+        estimator_input=estimator_input,  # type: ignore[arg-type]
+    )
 
 
 def test_margin_predicts_the_simulated_attitude_loop() -> None:
     """R-MFC on the OS4 (20 ms motor): where the linearised attitude loop has no margin the
-    simulated vehicle keeps oscillating in attitude after a step; with margin it settles."""
+    simulated vehicle keeps oscillating in attitude after a step; with margin it settles. The
+    estimate of F on the commanded input loses its margin at 16 rad/s; on the input delivered
+    through the nominal motor lag it keeps about 23 deg there and loses it only near 32 rad/s."""
     af = make_airframe("X4", "os4")
     tau = af.motor_time_constant_s
-    unstable, stable = _mfc(16.0), _mfc(4.0)
-    assert loop_margin(unstable, "phi", tau, substeps=5).phase_margin_deg < 0
-    assert loop_margin(stable, "phi", tau, substeps=5).phase_margin_deg > 15
+    cases = [  # (controller, stable?)
+        (_mfc(16.0), False),
+        (_mfc(4.0), True),
+        (_mfc(16.0, "delivered"), True),
+        (_mfc(40.0, "delivered"), False),
+    ]
+    for cfg, stable in cases:
+        pm = loop_margin(cfg, "phi", tau, substeps=5).phase_margin_deg
+        assert pm > 15 if stable else pm < 0, (cfg.estimator_input, cfg.gains["phi"], pm)
     ref = Trajectory3D(SmoothStep((0, 0, 1), (0.5, 0, 1.2), 1.0, 1.0), ConstantYaw(0.0))
     plant = Plant(af, effects=Effects())
-    specs = [
-        RunSpec(plant, c, ref, duration_s=6.0, dt_s=1e-3, history_stride=5)
-        for c in (unstable, stable)
-    ]
+    specs = [RunSpec(plant, c, ref, duration_s=6.0, dt_s=1e-3, history_stride=5) for c, _ in cases]
     cols = history_columns(4)
-    swings = []
-    for r in simulate_runs(specs):
+    for r, (cfg, stable) in zip(simulate_runs(specs), cases, strict=True):
         h = r.history
         late = h[:, 0] > 4.0
-        swings.append(np.ptp(h[late, cols.index("theta")]))
-    assert swings[0] > 0.01 > 1e-3 > swings[1]
+        swing = np.ptp(h[late, cols.index("theta")])  # NaN once diverged
+        if stable:
+            assert swing < 1e-3, (cfg.estimator_input, swing)
+        else:
+            assert not swing < 0.01, (cfg.estimator_input, swing)
 
 
 def _write(tmp_path: Path, controller: str, params: str = "crazyflie") -> Path:
@@ -147,11 +161,14 @@ def test_scenario_refuses_a_loop_without_margin_and_names_the_bound(tmp_path: Pa
 
 
 def test_cli_validate_exits_2_with_the_loop_message(tmp_path: Path) -> None:
-    """An estimator that no bandwidth can live with on the Crazyflie: exit 2, one line."""
+    """An estimator that no bandwidth can live with on the Crazyflie (72 ms motors) when it
+    subtracts the commanded input: exit 2, one line. On the delivered input (the default) the
+    same window keeps a bandwidth with the margins: exit 0."""
     import subprocess
     import sys
 
-    path = _write(tmp_path, "{name: R, kind: rmfc, estimator: {kind: algebraic, window: 5}}")
+    est = "{kind: algebraic, window: 5, input: commanded}"
+    path = _write(tmp_path, f"{{name: R, kind: rmfc, estimator: {est}}}")
     res = subprocess.run(
         [sys.executable, "-m", "mfcbench", "validate", str(path)],
         capture_output=True, text=True, check=False, timeout=120,
@@ -160,6 +177,12 @@ def test_cli_validate_exits_2_with_the_loop_message(tmp_path: Path) -> None:
     assert "Traceback" not in res.stderr
     line = (res.stdout + res.stderr).strip()
     assert "\n" not in line and "controllers[0]: attitude loop: no bandwidth" in line
+    path.write_text(path.read_text().replace(", input: commanded", ""))
+    res = subprocess.run(
+        [sys.executable, "-m", "mfcbench", "validate", str(path)],
+        capture_output=True, text=True, check=False, timeout=120,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stdout + res.stderr
 
 
 def test_scenario_without_gains_derives_them(tmp_path: Path) -> None:

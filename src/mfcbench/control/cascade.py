@@ -9,7 +9,8 @@ controller sample (dt_c = ctrl_steps dt). Reads only:
 - its gains (6, NG) and options (NO,) (:mod:`mfcbench.control.layout`), which hold the nominal
   model (mass, inertia, g) and the thrust and tilt limits;
 - u_prev (4,): the inputs (u_z [N], u_phi, u_theta, u_psi [N m]) the allocation delivered at the
-  last sample (the estimators of F must see what acted: MFC anti-windup).
+  last sample (the estimators of F must see what acted: MFC anti-windup), passed through the
+  nominal motor lag for the MFC estimators (control.channel.delivered_inputs).
 
 Writes cmd[0:4] = (u_z, u_phi, u_theta, u_psi) at LEVEL_U (or, with O_LEVEL_OUT =
 LEVEL_THRUST_ATTITUDE, (thrust, phi_r, theta_r, psi_r) for :func:`attitude_stage`), and diag
@@ -45,7 +46,7 @@ from ..sim.contracts import (
     XH_POS,
     XH_VEL,
 )
-from .channel import algebraic_estimate, channel_step
+from .channel import algebraic_estimate, channel_step, delivered_inputs
 from .layout import (
     CH_PHI,
     CH_PSI,
@@ -76,6 +77,7 @@ from .layout import (
     S_REF_DD,
     S_REF_PREV,
     S_SLIDE,
+    S_U_LAG,
     S_U_MEAS,
     S_U_PREV,
     S_YD_PREV,
@@ -103,6 +105,7 @@ def cascade_init(truth0, uz_hold, ob, cs, cx, buf_y, buf_v, buf_vd):
             buf_vd[ch, k] = 0.0
     cx[0] = 0.0  # samples pushed into the algebraic windows
     cs[CH_Z, S_U_PREV] = uz_hold
+    cs[CH_Z, S_U_LAG] = uz_hold  # the nominal motor at that equilibrium
     cs[CH_Z, S_BETA_PREV] = math.cos(truth0[T_EUL]) * math.cos(truth0[T_EUL + 1]) / m_nom
     cs[CH_Z, S_FBAR_PREV] = -g_n
     cs[CH_Z, S_Z3] = -g_n
@@ -294,10 +297,7 @@ def cascade_step(
     algebraic = int(g[0, G_DIFF]) == DIFF_ALGEBRAIC
     nw_run = min(int(ob[O_WINDOW]), nw) if algebraic else 1
     # ---- inputs that acted over the last interval ----------------------------------------
-    cs[CH_Z, S_U_PREV] = u_prev[0]
-    cs[CH_PHI, S_U_PREV] = u_prev[1]
-    cs[CH_THETA, S_U_PREV] = u_prev[2]
-    cs[CH_PSI, S_U_PREV] = u_prev[3]
+    delivered_inputs(cs, ob, u_prev, CH_Z)
     # eq. (20) at the estimated attitude, trapezoid of its start and end values: the estimates
     # F_hat must not absorb the lag of the attitude loop (it would close a fast loop through it
     # and destabilise x, y)
@@ -398,9 +398,7 @@ def attitude_stage(
     yaw-rate and yaw-acceleration references come from the reference row i. Thrust is clipped
     to the thrust limits (diag[DG_THRUST_CLIPPED]). Returns LEVEL_U."""
     kind = int(ob[O_KIND])
-    cs[CH_PHI, S_U_PREV] = u_prev[1]
-    cs[CH_THETA, S_U_PREV] = u_prev[2]
-    cs[CH_PSI, S_U_PREV] = u_prev[3]
+    delivered_inputs(cs, ob, u_prev, CH_PHI)
     if j == 0:
         for ch in range(3, 6):
             cs[ch, S_Z1] = xhat[XH_EUL + ch - 3]

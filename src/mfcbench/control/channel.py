@@ -18,7 +18,11 @@ each law knows or estimates (derivations in docs/theory.md):
 u_delta = (...)/beta_delta gives the expression above.)
 
 The estimate of eq. (24)/(31) uses data up to the previous sample: F_hat(t) = y''(t - dt) -
-beta u(t - dt) [- Fbar(t - dt)] (alpha for iPID), with y'' from the selected estimator.
+beta u(t - dt) [- Fbar(t - dt)] (alpha for iPID), with y'' from the selected estimator. The u
+of that estimate is, by default, the input delivered through the nominal motor lag
+(:func:`delivered_inputs`), not the command: the acceleration measured over the last interval
+responds to the lagged input, and the difference would enter F_hat and be fed back within one
+sample (docs/tuning.md, "The input of the model-free estimate").
 """
 
 from __future__ import annotations
@@ -43,6 +47,8 @@ from .layout import (
     KIND_PID,
     KIND_RMFC,
     KIND_SMC,
+    O_LAG_C,
+    O_LAG_P,
     S_BETA_PREV,
     S_F_FILT,
     S_FBAR_PREV,
@@ -51,6 +57,7 @@ from .layout import (
     S_INT,
     S_INT2,
     S_SLIDE,
+    S_U_LAG,
     S_U_PREV,
     S_YD_PREV,
     S_Z1,
@@ -63,6 +70,29 @@ from .layout import (
 def sat(v):
     """Unit saturation, the boundary-layer replacement of sign()."""
     return min(1.0, max(-1.0, v))
+
+
+@inline_leaf
+def delivered_inputs(cs, ob, u_prev, first_channel):
+    """Store in cs[ch, S_U_PREV] the input the estimators take as acted over the last controller
+    interval, for the channels z, phi, theta, psi from ``first_channel`` on (u_prev[k - 2] is
+    channel k's held command: u_z [N], u_phi, u_theta, u_psi [N m]).
+
+    The nominal motor, tau_m a' = u - a about hover (thrust b Omega^2 lags with the rotor's tau_m),
+    under the zero-order hold of the controller period T has the exact solution (ZOH equivalent:
+    Franklin, Powell and Workman, *Digital Control of Dynamic Systems*, 3rd ed., 1998, sec. 4.3.3)
+    a(t_{k-1} + s) = u + (a_{k-1} - u) exp(-s / tau_m); hence the state at the sample
+    a_k = p a_{k-1} + (1 - p) u, p = exp(-T / tau_m), and the mean over the interval, which is
+    what the first difference (y'_k - y'_{k-1}) / T of the rate measures,
+    u + (a_{k-1} - u) c, c = (tau_m / T)(1 - p). ob[O_LAG_P] = p, ob[O_LAG_C] = c; p = c = 0
+    gives the command itself (``estimator.input: commanded``, and every non-MFC law)."""
+    p = ob[O_LAG_P]
+    c = ob[O_LAG_C]
+    for ch in range(first_channel, 6):
+        u = u_prev[ch - 2]
+        a_prev = cs[ch, S_U_LAG]
+        cs[ch, S_U_PREV] = u + (a_prev - u) * c
+        cs[ch, S_U_LAG] = p * a_prev + (1.0 - p) * u
 
 
 @inline_leaf

@@ -25,12 +25,18 @@ from . import layout as L
 
 Kind = Literal["pid", "ipid", "rmfc", "smc", "smc_mfc", "adrc"]
 Differentiator = Literal["finite_difference", "algebraic", "exact"]
+EstimatorInput = Literal["delivered", "commanded"]
+
+#: the laws whose estimate of F subtracts the input that acted (eqs. 24, 31)
+MFC_KINDS = ("ipid", "rmfc", "smc_mfc")
 
 __all__ = [
+    "MFC_KINDS",
     "ChannelGains",
     "ControllerConfig",
     "ControllerConfigError",
     "algebraic_weights",
+    "delivered_lag",
     "eso_matrices",
     "hover_alpha",
     "pack_controller",
@@ -73,7 +79,10 @@ class ControllerConfig:
 
     ``gains`` maps channel name (x, y, z, phi, theta, psi) to :class:`ChannelGains`.
     ``differentiator`` selects the estimate of y'' of the MFC family; ``filter_tau_s`` is the
-    low-pass time constant of the finite difference; ``window`` the algebraic window in samples.
+    low-pass time constant of the finite difference; ``window`` the algebraic window in samples;
+    ``estimator_input`` the input the MFC estimate of F subtracts: ``delivered`` (the held command
+    through the nominal first-order motor lag, control.channel.delivered_inputs) or
+    ``commanded`` (the held command itself, eq. 24 read literally).
     """
 
     name: str
@@ -83,6 +92,7 @@ class ControllerConfig:
     differentiator: Differentiator = "finite_difference"
     filter_tau_s: float = 0.0
     window: int = 5
+    estimator_input: EstimatorInput = "delivered"
     tilt_max_rad: float = math.radians(35.0)
     thrust_min_ratio: float = 0.1  # u_z >= ratio * m g
     thrust_max_ratio: float = 2.5  # u_z <= ratio * m g (also limited by the rotors)
@@ -216,6 +226,17 @@ def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
     return np.stack([wy, wv])
 
 
+def delivered_lag(cfg: ControllerConfig, motor_tau_s: float, dtc: float) -> tuple[float, float]:
+    """(p, c) of the nominal motor over one controller period dtc [s] for the input of the MFC
+    estimate (control.channel.delivered_inputs): p = exp(-dtc / tau_m), c = (tau_m / dtc)(1 - p);
+    (0, 0), the command itself, for ``estimator_input: commanded``, a lag-free motor and the
+    laws outside the MFC family."""
+    if cfg.kind not in MFC_KINDS or cfg.estimator_input == "commanded" or motor_tau_s <= 0:
+        return 0.0, 0.0
+    p = math.exp(-dtc / motor_tau_s)
+    return p, motor_tau_s / dtc * (1.0 - p)
+
+
 def pack_controller(
     cfg: ControllerConfig,
     sim_dt_s: float,
@@ -224,10 +245,13 @@ def pack_controller(
     gravity: float,
     max_thrust_n: float,
     window_slots: int,
+    motor_tau_s: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """gains (6, NG), opts (NO,), algebraic weights (2, window_slots) for the kernel.
 
-    mass_kg, inertia, gravity: the nominal model the controller believes (eq. 19)."""
+    mass_kg, inertia, gravity: the nominal model the controller believes (eq. 19); motor_tau_s:
+    the nominal motor time constant [s] of the plant it commands (0: no motor lag, e.g. the
+    simplified model fed u directly), for the delivered input of the MFC estimators."""
     cfg.validate(sim_dt_s)
     steps = round(cfg.dt_s / sim_dt_s)
     dtc = steps * sim_dt_s
@@ -260,6 +284,7 @@ def pack_controller(
     opts[L.O_IX], opts[L.O_IY], opts[L.O_IZ] = inertia
     opts[L.O_G] = gravity
     opts[L.O_LEVEL_OUT] = LEVEL_U
+    opts[L.O_LAG_P], opts[L.O_LAG_C] = delivered_lag(cfg, motor_tau_s, dtc)
     w = np.zeros((2, window_slots))
     if cfg.differentiator == "algebraic":
         w = np.zeros((2, window_slots))

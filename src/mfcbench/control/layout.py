@@ -51,7 +51,9 @@ O_IZ = 10
 O_G = 11
 O_LEVEL_OUT = 12  # level of the cascade's output: LEVEL_U, or LEVEL_THRUST_ATTITUDE (outer loop
 # only; the loop then runs the shipped inner loop, control.cascade.attitude_stage)
-NO = 13
+O_LAG_P = 13  # input the MFC estimators believe acted: nominal motor over one controller period,
+O_LAG_C = 14  # p = exp(-T / tau_m), c = (tau_m / T)(1 - p); both 0: the commanded input
+NO = 15
 
 # --- per-channel controller state (6, NCS) -------------------------------------------------------
 S_INT = 0  # integral of e
@@ -72,4 +74,5 @@ S_REF_DD = 14  # filtered reference acceleration
 S_FD_FILT = 15  # low-pass filtered F_hat_delta
 S_STARTED = 16  # 0 before the first sample
 S_U_MEAS = 17  # x, y: virtual input of the measured attitude at the last sample
-NCS = 18
+S_U_LAG = 18  # z, phi, theta, psi: nominal motor's delivered input at the last sample
+NCS = 19

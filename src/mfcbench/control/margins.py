@@ -11,8 +11,10 @@ discrete time at the controller period T, exactly as the closed-loop kernel runs
 - the law of ``control.channel.channel_step`` with its sampled integral (rectangle rule), its
   estimator (first difference of the measured rate plus first-order filter, the Fliess-Join
   window as the FIR filters of ``algebraic_weights``, the oracle, or ADRC's reduced-order ESO on
-  the measured rate) and the input the estimator believes acted (its own previous output for
-  z, phi, theta, psi; eq. 20 at the measured attitude, trapezoid over the sample, for x, y);
+  the measured rate) and the input the estimator believes acted (for z, phi, theta, psi its own
+  previous output, through the nominal motor lag for the MFC family with ``estimator_input:
+  delivered``, as control.channel.delivered_inputs; eq. 20 at the measured attitude, trapezoid
+  over the sample, for x, y);
 - the position loop (x, y) contains the closed attitude loop: the command filter of phi_r,
   theta_r (critically damped, w_f = 1 / tau_ref, semi-implicit Euler as in the kernel), the
   attitude law and its plant, and x'' = g theta.
@@ -65,7 +67,9 @@ class LawModel:
     """One channel's law, linearised: kind (control.layout.KIND_NAMES), gains K_P [1/s^2],
     K_I [1/s^3], K_D [1/s], the boundary-layer slope K_s / Phi [1/s^2 per unit of s],
     ADRC observer bandwidth w_o [rad/s], iPID's alpha / beta_nominal [-], the estimator
-    (``finite_difference`` with filter_tau_s, ``algebraic`` with its (2, N) weights, ``exact``)."""
+    (``finite_difference`` with filter_tau_s, ``algebraic`` with its (2, N) weights, ``exact``),
+    and input_tau_s [s], the motor time constant through which the estimator sees its own
+    previous output (0: the command itself)."""
 
     kind: str
     kp: float
@@ -77,6 +81,7 @@ class LawModel:
     differentiator: str = "finite_difference"
     filter_tau_s: float = 0.0
     weights: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    input_tau_s: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -182,6 +187,19 @@ def law_response(law: LawModel, zi: CArray, dt: float, beta: float = 1.0) -> _Li
     return num * (1.0 / beta_c)
 
 
+def acted_input(law: LawModel, zi: CArray, dt: float) -> CArray:
+    """The input ``ua`` the law's estimator takes as acted over the last sample, per unit of its
+    own output u: z^-1 for the command itself; with the nominal motor (input_tau_s > 0) the mean
+    of the exact ZOH response over the interval (control.channel.delivered_inputs):
+    a_k = p a_{k-1} + (1 - p) u_{k-1}, ua_k = (1 - c) u_{k-1} + c a_{k-1}, p = exp(-T / tau),
+    c = (tau / T)(1 - p), so ua / u = z^-1 [(1 - c) + c (1 - p) z^-1 / (1 - p z^-1)]."""
+    if law.input_tau_s <= 0:
+        return zi
+    p = math.exp(-dt / law.input_tau_s)
+    c = law.input_tau_s / dt * (1.0 - p)
+    return zi * ((1.0 - c) + c * (1.0 - p) * zi / (1.0 - p * zi))
+
+
 # --- plants --------------------------------------------------------------------------------------
 
 
@@ -276,8 +294,8 @@ def attitude_loop(
     acc = x[:, 2] if tau > 0 else last
     k = law_response(law, zi, dt)
     gain = k.get("y", zi) * x[:, 0] + k.get("yd", zi) * x[:, 1] + k.get("acc", zi) * acc
-    # u = gain w + K_ua z^-1 u  ->  u / w = gain / (1 - K_ua z^-1)
-    return w, -gain / (1.0 - k.get("ua", zi) * zi)
+    # u = gain w + K_ua D u  ->  u / w = gain / (1 - K_ua D), D = acted_input (z^-1: command)
+    return w, -gain / (1.0 - k.get("ua", zi) * acted_input(law, zi, dt))
 
 
 def position_loop(
@@ -322,7 +340,7 @@ def position_loop(
         ki.get("y", zi) * x[:, 2]
         + ki.get("yd", zi) * x[:, 3]
         + ki.get("acc", zi) * acc_th
-        + ki.get("ua", zi) * zi
+        + ki.get("ua", zi) * acted_input(inner, zi, dt)
     )
     drive = ki.get("r", zi) * rp + ki.get("rd", zi) * rd + ki.get("rdd", zi) * rdd
     u_th = drive / (1.0 - loop_i)  # u_theta per unit u_x
@@ -402,9 +420,13 @@ class LoopCheck:
         )
 
 
-def law_model(cfg: ControllerConfig, channel: str, alpha_ratio: float = 1.0) -> LawModel:
-    """The linearised law of one channel of ``cfg`` (K_s / Phi inside the boundary layer)."""
-    from .config import algebraic_weights
+def law_model(
+    cfg: ControllerConfig, channel: str, alpha_ratio: float = 1.0, motor_tau_s: float = 0.0
+) -> LawModel:
+    """The linearised law of one channel of ``cfg`` (K_s / Phi inside the boundary layer);
+    motor_tau_s [s]: the nominal motor of the estimator's delivered input (channels z, phi,
+    theta, psi of the MFC family with ``estimator_input: delivered``; control.config)."""
+    from .config import MFC_KINDS, algebraic_weights
 
     g = cfg.gains[channel]
     weights = None
@@ -422,6 +444,13 @@ def law_model(cfg: ControllerConfig, channel: str, alpha_ratio: float = 1.0) -> 
         differentiator=cfg.differentiator,
         filter_tau_s=cfg.filter_tau_s,
         weights=weights,
+        input_tau_s=(
+            motor_tau_s
+            if cfg.kind in MFC_KINDS
+            and cfg.estimator_input == "delivered"
+            and channel not in ("x", "y")
+            else 0.0
+        ),
     )
 
 
@@ -433,17 +462,21 @@ def loop_margin(
     substeps: int = 1,
     delay_steps: int = 0,
     alpha_ratios: dict[str, float] | None = None,
+    model_tau_s: float | None = None,
 ) -> LoopMargin:
-    """Margins of the loop of ``channel`` (x and y contain their attitude loop)."""
+    """Margins of the loop of ``channel`` (x and y contain their attitude loop); model_tau_s:
+    the nominal motor time constant of the MFC estimators' delivered input (None: the plant's
+    tau_motor_s, as the kernel takes it from the nominal airframe)."""
     ratios = alpha_ratios or {}
+    tau_m = tau_motor_s if model_tau_s is None else model_tau_s
     inner = {"x": "theta", "y": "phi"}.get(channel)
-    law = law_model(cfg, channel, ratios.get(channel, 1.0))
+    law = law_model(cfg, channel, ratios.get(channel, 1.0), tau_m)
     if inner is None:
         w, loop = attitude_loop(law, cfg.dt_s, tau_motor_s, substeps, delay_steps)
     else:
         w, loop = position_loop(
             law,
-            law_model(cfg, inner, ratios.get(inner, 1.0)),
+            law_model(cfg, inner, ratios.get(inner, 1.0), tau_m),
             cfg.dt_s,
             tau_motor_s,
             cfg.ref_filter_tau_s,

@@ -308,6 +308,7 @@ class ControllerStepper:
             gravity,
             self._max_thrust,
             window,
+            motor_tau_s=airframe.motor_time_constant_s,
         )
         self._cs = np.zeros((6, NCS))
         self._cx = np.zeros(1)

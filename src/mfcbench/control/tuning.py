@@ -257,7 +257,7 @@ def _derive(
     # the margin-limited bandwidth is cached on those, then capped per airframe
     law_key = repr(
         (cfg.kind, cfg.dt_s, cfg.differentiator, cfg.filter_tau_s, cfg.window,
-         cfg.ref_filter_tau_s, tau, sorted(ratios.items()))
+         cfg.estimator_input, cfg.ref_filter_tau_s, tau, sorted(ratios.items()))
     )  # fmt: skip
 
     def limited(group: str, channels: tuple[str, ...], hi: float, **fixed: float) -> float:

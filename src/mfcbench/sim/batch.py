@@ -63,6 +63,15 @@ from .loop import run_batch
 __all__ = ["RunResult", "RunSpec", "default_threads", "history_columns", "simulate_runs"]
 
 
+def nominal_motor_tau(plant: Plant, nominal: Airframe) -> float:
+    """The motor time constant [s] the controllers believe: the nominal airframe's when the
+    plant simulates motors (full model, rotor-speed inputs, motor dynamics on), else 0 (the
+    simplified model of eq. 19 is fed u directly). The same rule as the margin check's plant
+    (scenario.models.scenario: the loop margins of a case)."""
+    motor = plant.model == "full" and plant.inputs == "rotor_speeds"
+    return nominal.motor_time_constant_s if motor and plant.effects.motor_dynamics else 0.0
+
+
 @dataclass
 class RunSpec:
     """One closed-loop run.
@@ -328,6 +337,7 @@ def simulate_runs(
                 s.plant.gravity,
                 max_thrust,
                 windows,
+                motor_tau_s=nominal_motor_tau(s.plant, nominal),
             )
         gains[b], opts[b], alg[b] = ctrl_cache[ckey]
         for k, mx in enumerate((healthy, faulty)):

@@ -167,7 +167,19 @@ class ObserverSpec(_Model):
     bandwidth_rad_s: ChannelValues = Field(description="observer bandwidth omega_o [rad/s]")
 
 
-class FiniteDifferenceEstimator(_Model):
+class _EstimatorBase(_Model):
+    """What every estimator of F (model-free kinds) shares: the input it subtracts."""
+
+    input: Literal["delivered", "commanded"] = Field(
+        default="delivered",
+        description="input u of F_hat = y'' - beta u (eqs. 24, 31): 'delivered', the held "
+        "command through the nominal airframe's first-order motor lag (exact zero-order-hold "
+        "solution over the controller period; the same nominal motor time constant [s] every "
+        "law's derived gains use), or 'commanded', the held command itself (docs/tuning.md)",
+    )
+
+
+class FiniteDifferenceEstimator(_EstimatorBase):
     """y'' by first difference of the measured rate, first-order low-pass filtered."""
 
     kind: Literal["finite_difference"]
@@ -178,7 +190,7 @@ class FiniteDifferenceEstimator(_Model):
     )
 
 
-class AlgebraicEstimator(_Model):
+class AlgebraicEstimator(_EstimatorBase):
     """Fliess-Join windowed algebraic estimator (Simpson quadrature)."""
 
     kind: Literal["algebraic"]
@@ -193,7 +205,7 @@ class AlgebraicEstimator(_Model):
         return self
 
 
-class ExactEstimator(_Model):
+class ExactEstimator(_EstimatorBase):
     """Oracle: the true acceleration (verification only)."""
 
     kind: Literal["exact"]
@@ -340,10 +352,18 @@ class _MfcMixin(_Model):
             tau = est.filter_tau_s
             if tau is None:
                 tau = FILTER_TAU_MIN_S if airframe is None else derived_filter_tau(airframe)
-            return {"differentiator": "finite_difference", "filter_tau_s": tau}
+            return {
+                "differentiator": "finite_difference",
+                "filter_tau_s": tau,
+                "estimator_input": est.input,
+            }
         if isinstance(est, AlgebraicEstimator):
-            return {"differentiator": "algebraic", "window": est.window}
-        return {"differentiator": "exact"}
+            return {
+                "differentiator": "algebraic",
+                "window": est.window,
+                "estimator_input": est.input,
+            }
+        return {"differentiator": "exact", "estimator_input": est.input}
 
 
 class _SlidingMixin(_Model):
