@@ -227,3 +227,46 @@ def test_derived_parts_are_written_in_and_tuned() -> None:
         assert "gains.position.bandwidth_rad_s" in paths
         part = "sliding.ks.position" if spec.kind == "smc_mfc" else "observer.bandwidth_rad_s.yaw"
         assert part in paths
+
+
+def test_geometric_mean_weighs_runs_by_their_relative_change() -> None:
+    """geomean: exp(mean(log c)); halving a millimetre-level run counts as much as halving a
+    metre-level one, where the mean sees only the large run. A bad name is located."""
+    from mfcbench.tune.procedure import aggregate
+
+    assert aggregate([0.002, 0.8], "geomean") == pytest.approx(math.sqrt(0.002 * 0.8))
+    assert aggregate([0.001, 0.8], "geomean") == pytest.approx(aggregate([0.002, 0.4], "geomean"))
+    assert aggregate([0.001, 0.8], "mean") > aggregate([0.002, 0.4], "mean")
+    assert aggregate([1.0, 2.0, 9.0], "median") == 2.0
+    with pytest.raises(ScenarioError, match=r"tuning\.objective\.aggregate: must be mean, median"):
+        loads_scenario(
+            TUNE.read_text().replace("metric: pos3d.rmse,", "metric: pos3d.rmse, aggregate: gm,"),
+            "t.yaml",
+        )
+
+
+def test_fair_verdict_judges_the_training_cases_on_held_out_samples() -> None:
+    """scenarios/fair-verdict.yaml: the tuned controllers of the paper study, the cases the
+    tuning trained on (same definitions), >= 100 samples, a seed the tuning never used."""
+    root = Path(__file__).parents[1] / "scenarios"
+    study = load_scenario(root / "paper-study.yaml")
+    tuned_path = root / "paper-study-tuned.yaml"
+    if not tuned_path.exists():
+        pytest.skip("paper-study-tuned.yaml not written yet (make tune STUDY=paper-study)")
+    tuned = load_scenario(tuned_path)
+    verdict = load_scenario(root / "fair-verdict.yaml")
+    spec = study.tuning
+    assert spec is not None and spec.train.cases is not None
+    assert verdict.seed != spec.train.seed and verdict.monte_carlo.samples >= 100
+    names = [c.name for c in study.cases]
+    for i, case in enumerate(verdict.cases):
+        assert case.name == spec.train.cases[i]
+        j = names.index(case.name)
+        got, want = verdict.case(i), study.case(j)
+        for part in ("airframe", "plant", "disturbances", "latency", "sensors", "estimation"):
+            assert getattr(got, part) == getattr(want, part), (case.name, part)
+        assert verdict.case(i).estimation.kind == "ekf"
+    assert [c.model_dump() for c in verdict.controllers] == [
+        c.model_dump() for c in tuned.controllers
+    ]
+    assert verdict.report.reference_controller == "PID"

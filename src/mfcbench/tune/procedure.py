@@ -7,8 +7,9 @@ same settings: scipy's differential evolution (Storn and Price 1997,
 (:mod:`mfcbench.tune.space`), with
 
 - the same objective (``tuning.objective``): per training run, the metric plus the weighted
-  penalties, or ``diverged_cost`` for a diverged run; aggregated (mean or median) over the
-  training runs, every candidate flying the same samples (the seeds of ``tuning.train``);
+  penalties, or ``diverged_cost`` for a diverged run; aggregated (mean, median or geometric
+  mean, :func:`aggregate`) over the training runs, every candidate flying the same samples
+  (the seeds of ``tuning.train``);
 - the same budget: ``budget`` evaluations (one evaluation = one candidate flown on the whole
   training set), as ``population`` candidates per generation: a Latin hypercube (seeded) whose
   first member is the scenario's own values, then ``budget // population - 1`` generations
@@ -55,7 +56,7 @@ from ..scenario import flat_text, load_scenario_sources, loads_scenario, plan_ta
 from ..scenario.models import ControllerSpec, Scenario, TuningSpec
 from .space import Parameter, apply, search_space, with_derived
 
-__all__ = ["TuneError", "TuneResult", "tune_scenario"]
+__all__ = ["TuneError", "TuneResult", "aggregate", "tune_scenario"]
 
 OPTIMIZER = {
     "name": "scipy.optimize.differential_evolution",
@@ -78,6 +79,20 @@ class TuneResult:
     tuned_path: Path
     record_path: Path
     record: dict[str, Any]
+
+
+def aggregate(costs: Sequence[float], how: str) -> float:
+    """The objective of one candidate from its per-run costs: their mean, median, or geometric
+    mean exp(mean(log c)) (costs are errors and penalties, > 0; floored at 1e-300). The
+    geometric mean is scale-free: with training cases whose errors differ by orders of
+    magnitude (motion capture: millimetres, GNSS: metres) each run counts by its relative
+    change, where the mean would tune the largest case alone."""
+    vals = np.asarray(costs, dtype=float)
+    if how == "median":
+        return float(np.median(vals))
+    if how == "geomean":
+        return float(np.exp(np.mean(np.log(np.maximum(vals, 1e-300)))))
+    return float(np.mean(vals))
 
 
 def _run_cost(rows: dict[str, float], spec: TuningSpec, diverged_cost: float) -> float:
@@ -174,10 +189,9 @@ class _Evaluator:
             address=self.address,
             on_result=on_result,
         )
-        agg = np.median if self.spec.objective.aggregate == "median" else np.mean
         for i, k in enumerate(valid):
             vals = [c for _, _, c in sorted(per_ctrl[i])]  # fixed order: case, sample
-            out[k] = float(agg(vals))
+            out[k] = aggregate(vals, self.spec.objective.aggregate)
         return out
 
 

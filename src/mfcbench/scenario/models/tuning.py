@@ -80,6 +80,10 @@ def _finite_pair(pair: list[float]) -> bool:
     return len(pair) == 2 and all(math.isfinite(v) for v in pair) and 0 < pair[0] < pair[1]
 
 
+#: how the per-run costs of a candidate are combined over the training runs
+AGGREGATES = ("mean", "median", "geomean")
+
+
 class PenaltySpec(_Model):
     """weight x value of a metric, added to the objective of every run."""
 
@@ -93,7 +97,11 @@ class ObjectiveSpec(_Model):
 
     metric: str = Field(default="pos3d.rmse_ss", description="channel.metric minimised")
     penalties: list[PenaltySpec] = Field(default_factory=list, description="added per run")
-    aggregate: str = Field(default="mean", description="mean or median over the training runs")
+    aggregate: str = Field(
+        default="mean",
+        description="mean, median or geomean (geometric mean: every training run weighs by "
+        "its relative change, whatever its scale) over the training runs",
+    )
     diverged_cost: Pos | None = Field(
         default=None,
         description="cost of a diverged run (default: simulation.divergence_position_m, the "
@@ -102,8 +110,12 @@ class ObjectiveSpec(_Model):
 
     @model_validator(mode="after")
     def _check(self) -> ObjectiveSpec:
-        if self.aggregate not in ("mean", "median"):
-            raise RuleError.at(("aggregate",), f"must be mean or median (got {self.aggregate!r})")
+        if self.aggregate not in AGGREGATES:
+            raise RuleError.at(
+                ("aggregate",),
+                f"must be {', '.join(AGGREGATES[:-1])} or {AGGREGATES[-1]} "
+                f"(got {self.aggregate!r})",
+            )
         return self
 
 
