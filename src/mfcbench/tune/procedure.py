@@ -139,6 +139,15 @@ class _Evaluator:
         )
         self.calls = 0
 
+    def _accepted(self, ctrl: dict[str, Any]) -> bool:
+        """The training scenario with this one candidate passes every rule of the loader."""
+        text = yaml.safe_dump({**self.train, "controllers": [ctrl]}, sort_keys=False)
+        try:
+            loads_scenario(text, "tuning-candidates.yaml")
+        except ValueError:
+            return False
+        return True
+
     def costs(self, entries: Sequence[dict[str, Any]]) -> list[float]:
         """Objective of each candidate entry (invalid entries cost ``diverged_cost``)."""
         self.calls += 1
@@ -152,6 +161,13 @@ class _Evaluator:
             valid.append(k)
             ctrls.append({**e, "name": f"candidate {k}"})
         out = [self.diverged_cost] * len(entries)
+        if len(ctrls) > 1:
+            # the cross-field rules (the loop margins) refuse a candidate before anything
+            # flies: check each one alone (no simulation, the margins are cached) and fly the
+            # others in one batch, instead of one batch (one pool start) per candidate
+            kept = [(k, c) for k, c in zip(valid, ctrls, strict=True) if self._accepted(c)]
+            valid = [k for k, _ in kept]
+            ctrls = [c for _, c in kept]
         if not ctrls:
             return out
         text = yaml.safe_dump({**self.train, "controllers": ctrls}, sort_keys=False)
