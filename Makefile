@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-STUDIES := paper-study airframe-gallery rotor-failure monte-carlo plugin-se3
+STUDIES := paper-study fair-verdict airframe-gallery rotor-failure monte-carlo plugin-se3
 DEFAULT_STUDY := paper-study
 REFERENCE ?= PID
 TABLE_METRICS := $(foreach m,pos3d.ise pos3d.iae pos3d.itae pos3d.rmse pos3d.maxabs psi.rmse run.energy_j run.peak_power_w run.saturation_fraction u_phi.chattering u_z.chattering,--metrics $(m))
@@ -32,9 +32,11 @@ run: $(STAMP)
 	@$(MAKE) --no-print-directory study STUDY=$(DEFAULT_STUDY)
 	@echo "reports: reports/$(DEFAULT_STUDY)/report.html, reports/$(DEFAULT_STUDY)/report.pdf"
 
+# A study's tuned scenario (scenarios/<study>-tuned.yaml, written by `make tune`) when it exists.
 study: $(STAMP)
 	rm -rf results/$(STUDY)
-	$(BIN)/mfcbench run scenarios/$(STUDY).yaml --out results/$(STUDY)
+	$(BIN)/mfcbench run $(or $(wildcard scenarios/$(STUDY)-tuned.yaml),scenarios/$(STUDY).yaml) \
+	  --out results/$(STUDY)
 	mkdir -p reports/$(STUDY)
 	$(BIN)/mfcbench report results/$(STUDY) --format html -o reports/$(STUDY)/report.html
 	$(BIN)/mfcbench report results/$(STUDY) --format pdf -o reports/$(STUDY)/report.pdf

@@ -59,6 +59,14 @@ x-uncertainty: &uncertainty
   mode: fixed
   corner: {mass: 1.0, inertia_x: 1.0, inertia_y: 1.0, inertia_z: 1.0, thrust_coeff: -1.0,
            drag_coeff: 1.0}
+x-sampled: &sampled
+  # the vehicle flown differs from the nominal one by a draw per Monte Carlo sample
+  mass_rel: 0.2
+  inertia_rel: 0.2
+  thrust_coeff_rel: 0.1
+  drag_coeff_rel: 0.1
+  mode: sampled
+  distribution: uniform
 x-wind: &wind
   - {kind: constant, velocity_m_s: [3.0, 0.0, 0.0]}
   - {kind: gust, start_s: 15.0, length_s: 2.0, amplitude_m_s: [0.0, 3.0, 0.0]}
@@ -97,6 +105,40 @@ cases:
     sensors: {imu: {preset: icm42688}, position: {preset: ublox-m8},
               heading: {preset: magnetometer}, baro: {preset: ms5611}}
     estimation: {kind: ekf}
+  # the two realistic-sensing cases on a vehicle that is not the nominal one: parameters drawn
+  # per Monte Carlo sample (uniform: mass, inertia +-20 %, b, d +-10 %). The tuning trains on
+  # them (tuning.train) and the fair verdict (scenarios/fair-verdict.yaml) judges on 100
+  # held-out samples of the same two cases.
+  - name: mocap EKF uncertain
+    description: motion capture indoors, EKF, parameters sampled per sample
+    disturbances: {uncertainty: *sampled}
+    sensors: {imu: {preset: icm42688}, position: {preset: vicon}, heading: {preset: mocap-yaw}}
+    estimation: {kind: ekf}
+  - name: GNSS outdoor uncertain
+    description: GNSS outdoors in wind, EKF, parameters sampled per sample
+    disturbances: {wind: *wind, uncertainty: *sampled}
+    sensors: {imu: {preset: icm42688}, position: {preset: ublox-m8},
+              heading: {preset: magnetometer}, baro: {preset: ms5611}}
+    estimation: {kind: ekf}
+
+# One tuning procedure for every controller (`make tune STUDY=paper-study`, docs/tuning.md):
+# differential evolution with the same objective, budget, population, training runs and seed
+# for every controller, on the realistic-sensing cases with sampled parameters. The objective
+# is the steady-state 3-D RMSE plus 1 cm per unit of saturated time, aggregated by the
+# geometric mean (the indoor errors are millimetres, the outdoor ones about a metre: each
+# training run counts by its relative change). The tuned file (paper-study-tuned.yaml) flies
+# this study at its own seed (2018, not a training seed); the verdict on 100 held-out samples
+# is scenarios/fair-verdict.yaml (seed 12).
+tuning:
+  objective:
+    metric: pos3d.rmse_ss
+    penalties: [{metric: run.saturation_fraction, weight: 0.01}]
+    aggregate: geomean
+  budget: 96
+  population: 12
+  train: {cases: [mocap EKF uncertain, GNSS outdoor uncertain], samples: 2, seed: 11}
+  holdout: {samples: 1, seed: 2018}
+  seed: 0
 
 monte_carlo: {samples: 1}
 output:

@@ -39,7 +39,8 @@ def test_ideal_estimation_reproduces_the_committed_baseline(study: str) -> None:
     the staged loop gave every study's baseline bit for bit; the complete-model cases join this
     test when the baselines are regenerated on the new plant."""
     base = pd.read_csv(ROOT / "reports" / study / "baseline" / "metrics.csv")
-    scenario = load_scenario(ROOT / "scenarios" / f"{study}.yaml")
+    tuned = ROOT / "scenarios" / f"{study}-tuned.yaml"  # what `make study` flies
+    scenario = load_scenario(tuned if tuned.exists() else ROOT / "scenarios" / f"{study}.yaml")
     simplified = {
         c.name for i, c in enumerate(scenario.cases) if scenario.case(i).plant.model == "simplified"
     }
