@@ -44,6 +44,21 @@ disturbances:
 cases:
   - name: robustness
 
+# The same tuning procedure as the paper study (`make tune STUDY=monte-carlo`, docs/tuning.md):
+# the same objective, budget, population and optimiser seed for every controller, trained on
+# 4 samples of seed 7; the tuned file (monte-carlo-tuned.yaml) flies the 100 samples of seed
+# 100 (600 runs, as before), none of which the tuning saw.
+tuning:
+  objective:
+    metric: pos3d.rmse_ss
+    penalties: [{metric: run.saturation_fraction, weight: 0.01}]
+    aggregate: geomean
+  budget: 96
+  population: 12
+  train: {samples: 4, seed: 7}
+  holdout: {samples: 100, seed: 100}
+  seed: 0
+
 monte_carlo: {samples: 100}
 output: {history_samples: 1}
 report: {reference_controller: PID}  # the verdict's ratios are against the PID

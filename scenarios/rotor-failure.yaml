@@ -50,6 +50,21 @@ cases:
   - name: coaxial X8 rotor 1 lost
     airframe: {preset: X8-coaxial, params: os4}
 
+# The same tuning procedure as the paper study (`make tune STUDY=rotor-failure`,
+# docs/tuning.md), trained on 2 turbulence samples (seed 30) of every case; the tuned file
+# (rotor-failure-tuned.yaml) flies this study's own seed (3), which the tuning never saw. The
+# derived values the search starts from are those of the first case's airframe (the hexa).
+tuning:
+  objective:
+    metric: pos3d.rmse_ss
+    penalties: [{metric: run.saturation_fraction, weight: 0.01}]
+    aggregate: geomean
+  budget: 96
+  population: 12
+  train: {samples: 2, seed: 30}
+  holdout: {samples: 1, seed: 3}
+  seed: 0
+
 monte_carlo: {samples: 1}
 output:
   history_samples: 1
