@@ -12,7 +12,7 @@ x-tuning:
     cases:
     - mocap EKF uncertain
     - GNSS outdoor uncertain
-    samples: 2
+    samples: 4
     seed: 11
 name: 'F450 quadrotor: helix with yaw, simplified then complete model (tuned by mfcbench
   tune, held-out samples)'
@@ -30,11 +30,11 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 5.5239367470541705
+      bandwidth_rad_s: 4.340539054790782
     attitude:
-      bandwidth_rad_s: 9.739619592455632
+      bandwidth_rad_s: 6.641179309086122
     yaw:
-      bandwidth_rad_s: 6.161135084802568
+      bandwidth_rad_s: 15.229742654603792
 - kind: ipid
   name: iPID
   dt_s: 0.005
@@ -66,14 +66,14 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 13
+    window: 23
   gains:
     position:
-      bandwidth_rad_s: 4.947425651224067
+      bandwidth_rad_s: 4.068869638877467
     attitude:
-      bandwidth_rad_s: 7.138854545035883
+      bandwidth_rad_s: 3.4578808511486083
     yaw:
-      bandwidth_rad_s: 1.9811694362069283
+      bandwidth_rad_s: 4.67570618298853
 - kind: smc
   name: SMC
   dt_s: 0.005
@@ -84,20 +84,20 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 3.8649908391773007
+      bandwidth_rad_s: 3.728942554331805
     attitude:
-      bandwidth_rad_s: 11.07874268547083
+      bandwidth_rad_s: 10.973771194055718
     yaw:
-      bandwidth_rad_s: 5.535067746141402
+      bandwidth_rad_s: 6.991810537683197
   sliding:
     ks:
-      position: 1.959176711016371
-      attitude: 0.1887806759001519
-      yaw: 7.136636205617713
+      position: 0.7721143709589687
+      attitude: 0.2770237565732409
+      yaw: 0.2495203046679011
     boundary_layer:
-      position: 0.48190740541812455
-      attitude: 2.319143421161887
-      yaw: 0.21773022720031363
+      position: 0.17790847476595908
+      attitude: 1.0132172134273674
+      yaw: 1.483884347476248
 - kind: smc_mfc
   name: SMC-MFC
   dt_s: 0.005

@@ -136,7 +136,7 @@ tuning:
     aggregate: geomean
   budget: 96
   population: 12
-  train: {cases: [mocap EKF uncertain, GNSS outdoor uncertain], samples: 2, seed: 11}
+  train: {cases: [mocap EKF uncertain, GNSS outdoor uncertain], samples: 4, seed: 11}
   holdout: {samples: 1, seed: 2018}
   seed: 0
 
