@@ -31,20 +31,15 @@ KEYS = ["case", "controller", "sample", "channel", "metric"]
 
 
 @pytest.mark.parametrize("study", ["paper-study"])
-def test_ideal_estimation_reproduces_the_committed_baseline(study: str) -> None:
-    """`estimation: ideal` gives the committed baseline metrics of the eq. (19) cases, whose
-    physics the quaternion plant left unchanged, to rtol 1e-6, atol 1e-12 (the plant now wraps
-    psi in (-pi, pi]: yaw errors move at round-off level, ADRC's yaw chattering by 1e-8
-    relative). On the single-kernel loop's physics
-    the staged loop gave every study's baseline bit for bit; the complete-model cases join this
-    test when the baselines are regenerated on the new plant."""
-    base = pd.read_csv(ROOT / "reports" / study / "baseline" / "metrics.csv")
+def test_the_loop_reproduces_the_committed_baseline(study: str) -> None:
+    """Every case of the study (ideal and realistic sensing) gives the committed baseline
+    metrics (reports/<study>/baseline, written by `make baseline`) to rtol 1e-6, atol 1e-12:
+    the staged loop's numbers do not move unless a reviewed change regenerates the baseline."""
+    folder = ROOT / "reports" / study / "baseline"
+    gz = folder / "metrics.csv.gz"
+    base = pd.read_csv(gz if gz.exists() else folder / "metrics.csv")
     tuned = ROOT / "scenarios" / f"{study}-tuned.yaml"  # what `make study` flies
     scenario = load_scenario(tuned if tuned.exists() else ROOT / "scenarios" / f"{study}.yaml")
-    simplified = {
-        c.name for i, c in enumerate(scenario.cases) if scenario.case(i).plant.model == "simplified"
-    }
-    base = base[base["case"].isin(simplified)].reset_index(drop=True)
     tasks = [t for t in plan_tasks(scenario) if t.case in set(base["case"])]
     results = simulate_runs([build_spec(scenario, t, history=False) for t in tasks])
     rows = [
