@@ -532,7 +532,7 @@ def test_reading_command_fault(name: str, results: Path, tmp_path: Path) -> None
 
 
 OPTION_FAULTS: dict[str, tuple[list[str], str]] = {
-    "executor_choice": (["run", str(MC), "--executor", "threads"], "'threads' is not one of"),
+    "executor_choice": (["run", str(MC), "--executor", "gpu"], "'gpu' is not one of"),
     "report_format_choice": (["report", ".", "--format", "docx"], "'docx' is not one of"),
     "table_format_choice": (["table", ".", "--format", "xlsx"], "'xlsx' is not one of"),
     "compare_format_choice": (["compare", ".", ".", "--format", "html"], "'html' is not one of"),

@@ -190,11 +190,15 @@ def test_validate_and_schema_commands() -> None:
 
 @pytest.mark.parametrize("scenario", SHIPPED, ids=[s.stem for s in SHIPPED])
 def test_every_shipped_scenario_validates_and_runs(scenario: Path, tmp_path: Path) -> None:
-    """Each shipped study, one sample per case (the Monte Carlo size is the file's business)."""
+    """Each shipped study, one sample per case (the Monte Carlo size is the file's business).
+    A study with a tuned file (`make tune` output, which `extends:` it and is what `make study`
+    flies) is validated here and flown through its tuned file."""
     if scenario.stem.startswith("plugin-") and "se3" not in installed_plugins():
         pytest.skip("needs the example plug-in: pip install -e examples/mfcbench-se3")
     load_scenario(scenario)
-    summary = run_scenario(scenario, out=tmp_path / "r", executor="process", samples=1)
+    if scenario.with_name(f"{scenario.stem}-tuned.yaml").exists():
+        return
+    summary = run_scenario(scenario, out=tmp_path / "r", samples=1)
     m = summary.run_dir.metrics
     assert summary.n_runs > 0 and len(m) > 0
     runs = pd.DataFrame(summary.run_dir.manifest["runs"])
