@@ -435,3 +435,20 @@ def attitude_stage(
     )
     _write_diag(cs, phi_r, theta_r, uz_c != thrust or diag[DG_THRUST_CLIPPED] > 0.5, diag)
     return LEVEL_U
+
+
+@leaf_kernel
+def built_in_command(
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+):
+    """One sample of a built-in law: :func:`cascade_step`, then the inner loop
+    (:func:`attitude_stage`) when the cascade leaves cmd at thrust + attitude; returns the
+    level of cmd. Arguments as :func:`cascade_step`."""
+    level = cascade_step(
+        j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+    )
+    if level == LEVEL_THRUST_ATTITUDE:
+        level = attitude_stage(
+            j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+        )
+    return level

@@ -38,7 +38,7 @@ from ..references.base import (
     REF_YAW_RATE,
 )
 from ..sim.contracts import LEVEL_THRUST_ATTITUDE, NDIAG, NT, NXH, T_EUL, XH_EUL
-from .cascade import attitude_stage, cascade_init, cascade_step
+from .cascade import attitude_stage, built_in_command, cascade_init
 from .config import ControllerConfig, pack_controller
 from .layout import NCS
 from .plugin import NOM_DT
@@ -215,45 +215,9 @@ def cascade_update(
 ):
     """One sample of a built-in law: the loop's cascade stage (and inner loop), then the
     allocation stage."""
-    level = cascade_step(
-        j,
-        xhat,
-        ref,
-        0,
-        g,
-        ob,
-        alg_w,
-        dtc,
-        u_applied,
-        cs,
-        cx,
-        buf_y,
-        buf_v,
-        buf_vd,
-        est,
-        cmd,
-        diag,
+    level = built_in_command(
+        j, xhat, ref, 0, g, ob, alg_w, dtc, u_applied, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
     )
-    if level == LEVEL_THRUST_ATTITUDE:
-        level = attitude_stage(
-            j,
-            xhat,
-            ref,
-            0,
-            g,
-            ob,
-            alg_w,
-            dtc,
-            u_applied,
-            cs,
-            cx,
-            buf_y,
-            buf_v,
-            buf_vd,
-            est,
-            cmd,
-            diag,
-        )
     allocation_stage(level, cmd, pinv, null, null3, theta, lo, hi, work, omega, u_applied)
     return STATUS_OK
 

@@ -31,7 +31,7 @@ import numpy as np
 
 from .._jit import kernel
 from ..airframe.allocation import allocation_stage
-from ..control.cascade import attitude_stage, cascade_init, cascade_step
+from ..control.cascade import attitude_stage, built_in_command, cascade_init
 from ..control.layout import NCS
 from ..control.plugin_stage import plugin_controller
 from ..dynamics.actuators import actuators_init, actuators_stage
@@ -102,14 +102,12 @@ from .metrics_stage import (
     MS_SAT,
     NEE,
     NMS,
-    accumulate_tracking,
-    accumulate_window,
     control_metrics,
     estimation_errors,
-    power_metrics,
     step_response_finish,
     step_response_update,
     tracking_errors,
+    true_state_metrics,
 )
 
 __all__ = ["run_batch"]
@@ -349,7 +347,7 @@ def run_batch(
                 # built-in laws. CTRL_PLUGIN: the plug-in's compiled step, same inputs (xhat, ref
                 # row `step`, nominal vector, u_applied = what acted), cmd at its level; a
                 # non-zero status stops this run (diverged, reason in out_status);
-                # LEVEL_THRUST_ATTITUDE then goes through the shipped inner loop below
+                # LEVEL_THRUST_ATTITUDE then goes through the shipped inner loop
                 if family == CTRL_PLUGIN:
                     status = plugin_controller(
                         plug_step,
@@ -373,28 +371,28 @@ def run_batch(
                         break
                     level = plug_level
                     diag[:] = 0.0
+                    if level == LEVEL_THRUST_ATTITUDE:
+                        level = attitude_stage(
+                            j,
+                            xhat,
+                            ref,
+                            step,
+                            gb,
+                            ob,
+                            awb,
+                            dtc,
+                            u_applied,
+                            cs,
+                            cx,
+                            buf_y,
+                            buf_v,
+                            buf_vd,
+                            est,
+                            cmd,
+                            diag,
+                        )
                 else:
-                    level = cascade_step(
-                        j,
-                        xhat,
-                        ref,
-                        step,
-                        gb,
-                        ob,
-                        awb,
-                        dtc,
-                        u_applied,
-                        cs,
-                        cx,
-                        buf_y,
-                        buf_v,
-                        buf_vd,
-                        est,
-                        cmd,
-                        diag,
-                    )
-                if level == LEVEL_THRUST_ATTITUDE:
-                    level = attitude_stage(
+                    level = built_in_command(
                         j,
                         xhat,
                         ref,
@@ -485,13 +483,24 @@ def run_batch(
             t1 = (step + 1) * dt
             finite = plant_truth(x, pb, rot_b, omega_in, db, omega_scratch, dx, truth, rotor)
             # ---- metrics on the true state ----------------------------------------------------
-            tracking_errors(truth, ref, step + 1, diag, e)
-            power_metrics(out_metrics, b, ms, truth, dt)
-            if step >= k_ss:  # steady-state window (before e_prev takes the new values)
-                accumulate_window(out_metrics, b, e_prev, e, t, t1)
-            accumulate_tracking(out_metrics, b, e_prev, e, t, t1)
-            step_response_update(
-                sr, steps_b, n_ev, t1, truth[T_POS], truth[T_POS + 1], truth[T_POS + 2], band
+            true_state_metrics(
+                out_metrics,
+                b,
+                ms,
+                truth,
+                ref,
+                step,
+                diag,
+                e,
+                e_prev,
+                dt,
+                t,
+                t1,
+                k_ss,
+                sr,
+                steps_b,
+                n_ev,
+                band,
             )
             at_row = h_phase == 0
             h_phase += 1

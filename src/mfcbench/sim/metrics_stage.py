@@ -252,3 +252,20 @@ def step_response_finish(metrics, b, sr, steps, n_events):
     metrics[b, M_SETTLING] = settle
     metrics[b, M_OVERSHOOT] = over
     metrics[b, M_HAS_STEP] = 1.0 if n_events > 0 else 0.0
+
+
+@leaf_kernel
+def true_state_metrics(
+    metrics, b, ms, truth, ref, step, diag, e, e_prev, dt, t0, t1, k_ss, sr, steps, n_events, band
+):
+    """Every metric of the true state after simulation step ``step`` (on [t0, t1] [s]): the
+    tracking errors at reference row step + 1 into e, power and energy, the steady-state window
+    from step k_ss on, the whole-run trapezoids (e_prev then takes e), the step responses."""
+    tracking_errors(truth, ref, step + 1, diag, e)
+    power_metrics(metrics, b, ms, truth, dt)
+    if step >= k_ss:  # before e_prev takes the new values
+        accumulate_window(metrics, b, e_prev, e, t0, t1)
+    accumulate_tracking(metrics, b, e_prev, e, t0, t1)
+    step_response_update(
+        sr, steps, n_events, t1, truth[T_POS], truth[T_POS + 1], truth[T_POS + 2], band
+    )

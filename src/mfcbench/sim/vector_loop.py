@@ -6,7 +6,7 @@ Per block of ``vb`` runs (16, or 1 for a batch of one) and per simulation step k
 loop's order:
 
     each run: disturbance row, ideal measurement and estimate, estimation errors, the Fig. 6
-              cascade (:func:`mfcbench.control.cascade.cascade_step`, all built-in laws),
+              cascade (:func:`mfcbench.control.cascade.built_in_command`, all built-in laws),
               allocation (eq. 18), control metrics, actuators (delay, clip) -> the block's
               command rows
     block:    RK4 step of eqs. (1)-(10) for all runs (vectorised, bit-identical to rk4_step)
@@ -34,7 +34,7 @@ import numba
 import numpy as np
 
 from ..airframe.allocation import allocation_stage
-from ..control.cascade import attitude_stage, cascade_init, cascade_step
+from ..control.cascade import built_in_command, cascade_init
 from ..control.layout import NCS
 from ..control.plugin_config import PluginControllerConfig
 from ..dynamics import batch as bk
@@ -73,7 +73,6 @@ from .contracts import (
     L_REALLOC,
     L_SMALL_ANGLE,
     L_T_FAULT,
-    LEVEL_THRUST_ATTITUDE,
     NDIAG,
     NMEAS,
     NSENS,
@@ -91,14 +90,12 @@ from .metrics_stage import (
     MS_SAT,
     NEE,
     NMS,
-    accumulate_tracking,
-    accumulate_window,
     control_metrics,
     estimation_errors,
-    power_metrics,
     step_response_finish,
     step_response_update,
     tracking_errors,
+    true_state_metrics,
 )
 
 __all__ = ["simulate_runs_vector", "vector_loop", "vector_support"]
@@ -326,7 +323,7 @@ def _make(nr: int, vb: int) -> Any:
                         estimation_errors(out_metrics, b, ms[j], xh, tj, t, ee[j], ee_prev[j])
                         cj = cmd[j]
                         dj = diag[j]
-                        level = cascade_step(
+                        level = built_in_command(
                             jj,
                             xh,
                             ref,
@@ -345,26 +342,6 @@ def _make(nr: int, vb: int) -> Any:
                             cj,
                             dj,
                         )
-                        if level == LEVEL_THRUST_ATTITUDE:
-                            level = attitude_stage(
-                                jj,
-                                xh,
-                                ref,
-                                step,
-                                gains[b],
-                                opts[b],
-                                alg_w[b],
-                                dtc,
-                                u_applied[j],
-                                cs[j],
-                                cx[j],
-                                buf_y[j],
-                                buf_v[j],
-                                buf_vd[j],
-                                est[j],
-                                cj,
-                                dj,
-                            )
                         clipped_due = dj[DG_THRUST_CLIPPED] > 0.5
                         if lf[j, LF_FAULTED] > 0.5 and lim[b, L_REALLOC] > 0.5:
                             lf[j, LF_MIX] = 1.0
@@ -453,21 +430,25 @@ def _make(nr: int, vb: int) -> Any:
                     ej = e[j]
                     epj = e_prev[j]
                     lf[j, LF_T1] = t1
-                    tracking_errors(tj, ref, step + 1, diag[j], ej)
-                    power_metrics(out_metrics, b, ms[j], tj, dt)
-                    if step >= int(mplan[b, MP_K_SS]):
-                        accumulate_window(out_metrics, b, epj, ej, t, t1)
-                    accumulate_tracking(out_metrics, b, epj, ej, t, t1)
                     n_ev = int(mplan[b, MP_NEV])
                     steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
-                    step_response_update(
+                    true_state_metrics(
+                        out_metrics,
+                        b,
+                        ms[j],
+                        tj,
+                        ref,
+                        step,
+                        diag[j],
+                        ej,
+                        epj,
+                        dt,
+                        t,
+                        t1,
+                        int(mplan[b, MP_K_SS]),
                         sr[j],
                         steps_b,
                         n_ev,
-                        t1,
-                        tj[T_POS],
-                        tj[T_POS + 1],
-                        tj[T_POS + 2],
                         mplan[b, MP_BAND],
                     )
                     stride = int(lim[b, L_HIST_STRIDE])
