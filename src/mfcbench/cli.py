@@ -37,6 +37,22 @@ class ExecutorChoice(str, Enum):
     dask = "dask"
 
 
+# the options of the commands that simulate (run, tune)
+ExecutorOption = Annotated[
+    ExecutorChoice,
+    typer.Option(
+        help="Where batches run (auto: threads in this process, or local processes when "
+        "they pay off; docs/architecture.md)."
+    ),
+]
+WorkersOption = Annotated[
+    int | None, typer.Option(min=1, help="Threads or worker processes (default: CPU count).")
+]
+AddressOption = Annotated[
+    str | None, typer.Option(help="Dask scheduler address (default: a LocalCluster).")
+]
+
+
 class ReportFormat(str, Enum):
     html = "html"
     pdf = "pdf"
@@ -262,19 +278,9 @@ def run(
     seed: Annotated[
         int | None, typer.Option(min=0, help="Base seed (default: the file's).")
     ] = None,
-    executor: Annotated[
-        ExecutorChoice,
-        typer.Option(
-            help="Where batches run (auto: threads in this process, or local processes when "
-            "they pay off; docs/architecture.md)."
-        ),
-    ] = ExecutorChoice.auto,
-    workers: Annotated[
-        int | None, typer.Option(min=1, help="Threads or worker processes (default: CPU count).")
-    ] = None,
-    address: Annotated[
-        str | None, typer.Option(help="Dask scheduler address (default: a LocalCluster).")
-    ] = None,
+    executor: ExecutorOption = ExecutorChoice.auto,
+    workers: WorkersOption = None,
+    address: AddressOption = None,
     resume: Annotated[bool, typer.Option(help="Complete an interrupted run in --out.")] = False,
     batch_size: Annotated[int | None, typer.Option(min=1, help="Runs per batch.")] = None,
     allow_large: Annotated[
@@ -583,19 +589,9 @@ def tune(
     out: Annotated[
         Path | None, typer.Option(help="Folder of the tuned scenario and record (default: beside).")
     ] = None,
-    executor: Annotated[
-        ExecutorChoice,
-        typer.Option(
-            help="Where batches run (auto: threads in this process, or local processes when "
-            "they pay off; docs/architecture.md)."
-        ),
-    ] = ExecutorChoice.auto,
-    workers: Annotated[
-        int | None, typer.Option(min=1, help="Threads or worker processes (default: CPU count).")
-    ] = None,
-    address: Annotated[
-        str | None, typer.Option(help="Dask scheduler address (default: a LocalCluster).")
-    ] = None,
+    executor: ExecutorOption = ExecutorChoice.auto,
+    workers: WorkersOption = None,
+    address: AddressOption = None,
 ) -> None:
     """Tune every controller by the scenario's one procedure (differential evolution, same
     objective, budget, training samples and seed for each); write <stem>-tuned.yaml (extends
