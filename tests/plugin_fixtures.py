@@ -7,7 +7,7 @@ import numba
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from mfcbench.control.plugin import ControllerPlugin
+from mfcbench.control.plugin import ControllerPlugin, Tunable
 
 
 class HoverParams(BaseModel):
@@ -81,6 +81,10 @@ THREE_ARGS = _make("three_args", step_three_args)
 BAD_TYPES = _make("bad_types", step_bad_types)
 NO_STATUS = _make("no_status", step_no_status)
 NOT_A_PLUGIN = 42
+# a declared search space with a log axis reaching below zero (refused when loaded)
+BAD_TUNABLE = ControllerPlugin(
+    "bad_tunable", "u", HoverParams, pack, init, step_pd, tunable=(Tunable("kp", -1.0, 10.0),)
+)
 
 
 @numba.njit(cache=True)

@@ -592,10 +592,19 @@ def tune(
     executor: ExecutorOption = ExecutorChoice.auto,
     workers: WorkersOption = None,
     address: AddressOption = None,
+    only: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--only",
+            help="Tune only this controller (repeatable) and update the existing "
+            "<stem>-tuned.yaml and <stem>-tuning.json in place, the others kept.",
+        ),
+    ] = None,
 ) -> None:
     """Tune every controller by the scenario's one procedure (differential evolution, same
     objective, budget, training samples and seed for each); write <stem>-tuned.yaml (extends
-    the scenario, held-out samples) and <stem>-tuning.json (the record)."""
+    the scenario, held-out samples) and <stem>-tuning.json (the record). With --only, tune
+    just the named controllers and update both files, the others' entries and records kept."""
     from .run.executors import ExecutorError
     from .scenario import ScenarioError
     from .tune import TuneError, tune_scenario
@@ -614,6 +623,7 @@ def tune(
             workers=workers,
             address=address,
             progress=report,
+            only=only or None,
         )
     except (ScenarioError, TuneError, ExecutorError) as exc:
         raise fail(str(exc)) from None
@@ -621,6 +631,8 @@ def tune(
         raise fail("interrupted: nothing was written", 130) from None
     metric = res.record["tuning"]["objective"]["metric"]
     for name, c in res.record["controllers"].items():
+        if only and name not in only:
+            continue
         typer.echo(
             f"{name}: objective ({metric}, training set) {c['start_cost']:.4g} -> "
             f"{c['best_cost']:.4g} in {c['evaluations']} evaluations"
@@ -630,6 +642,8 @@ def tune(
                 f"  {p['path']}: {p['start']:.4g} -> {p['best']:.4g}  [{p['lo']:g}, {p['hi']:g}]"
             )
     for name, parts in res.record.get("derived", {}).items():
+        if only and name not in only:
+            continue
         typer.echo(f"{name}: started from the derived {', '.join(parts)} (docs/tuning.md)")
     for why in res.record.get("skipped", {}).values():
         typer.echo(f"skipped: {why}")

@@ -32,6 +32,25 @@ def test_bad_gains_are_refused_with_the_field_named() -> None:
         cfg.validate()
 
 
+def test_bandwidths_set_the_double_pole_gains() -> None:
+    """bandwidth_rad_s: k = w^2, k_d = 2 w per axis (position on x, y, z; attitude on roll and
+    pitch, yaw on yaw): the same parameter vector as those gains given one by one; both
+    ways at once is refused; the declared tunable parameters are the three bandwidths."""
+    from mfcbench_se3 import SE3Params, pack
+
+    poles = {"position": 2.0, "attitude": 10.0, "yaw": 3.0}
+    bw = SE3Params.model_validate({"bandwidth_rad_s": poles})
+    given = SE3Params.model_validate(
+        {"position_gain": 4.0, "velocity_gain": 4.0, "attitude_gain": [100.0, 100.0, 9.0],
+         "rate_gain": [20.0, 20.0, 6.0]}
+    )  # fmt: skip
+    np.testing.assert_array_equal(pack(bw, None)[0], pack(given, None)[0])  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"either bandwidth_rad_s or the gains.*position_gain"):
+        SE3Params.model_validate({"bandwidth_rad_s": poles, "position_gain": 1.0})
+    paths = [t.path for t in load_plugin("se3").tunable]
+    assert paths == [f"bandwidth_rad_s.{g}" for g in ("position", "attitude", "yaw")]
+
+
 def _stepper(**params: object) -> ControllerStepper:
     af = mb.make_airframe("X4", "crazyflie")
     return ControllerStepper(

@@ -42,6 +42,13 @@ cmd        (NCMD,) >= (4,)  output, by level: LEVEL_ROTOR_SPEEDS: Omega_i [rad/s
 
 ``cmd`` is filled with NaN before each call: an entry the step leaves unwritten, a NaN it
 computes or an exception it raises marks the run as failed (the rest of the study goes on).
+
+Optionally ``tunable``: the plug-in's search space for ``mfcbench tune`` (docs/tuning.md), a
+tuple of :class:`Tunable` (a parameter named by its path in ``params``, its bounds and axis;
+a list-valued parameter is searched element-wise within the same bounds). A plug-in without
+it is left as the scenario gives it by the tuner. :data:`BANDWIDTH_BOUNDS_RAD_S` are the
+bounds the built-in laws' bandwidths are searched within, for a plug-in that states its gains
+as bandwidths (the fair choice: the same terms and bounds as the built-in laws).
 """
 
 from __future__ import annotations
@@ -69,8 +76,10 @@ from ..sim.contracts import (
     XH_RATE,
     XH_VEL,
 )
+from .tuning import BANDWIDTH_BOUNDS_RAD_S
 
 __all__ = [
+    "BANDWIDTH_BOUNDS_RAD_S",
     "LEVELS",
     "LEVEL_ROTOR_SPEEDS",
     "LEVEL_THRUST_ATTITUDE",
@@ -87,6 +96,7 @@ __all__ = [
     "ControllerPlugin",
     "Level",
     "PluginContext",
+    "Tunable",
     "nominal_vector",
 ]
 
@@ -163,6 +173,22 @@ class PluginContext:
     nominal: NDArray[np.float64] = field(repr=False)
 
 
+@dataclass(frozen=True)
+class Tunable:
+    """One tunable parameter of a plug-in: ``path`` in its ``params`` (dots into nested
+    models, e.g. ``"bandwidth_rad_s.position"``), bounds ``lo`` < ``hi`` (> 0 on a log axis),
+    ``scale`` ``"log"`` (searched on log10 of the value: for positive scales such as gains and
+    bandwidths, as every built-in parameter) or ``"linear"``. A list-valued parameter is
+    searched element by element, each within [lo, hi]. The search starts from the value the
+    scenario flies (the parameter must have one: given or a default)."""
+
+    path: str
+    lo: float
+    hi: float
+    scale: Literal["log", "linear"] = "log"
+    description: str = ""
+
+
 PackFn = Callable[[Any, PluginContext], tuple[NDArray[np.float64], int]]
 
 
@@ -174,7 +200,9 @@ class ControllerPlugin:
     ``"u"`` or ``"thrust_attitude"``; ``params``: pydantic model class of the parameters;
     ``pack``, ``init``, ``step``: the three functions (``init`` and ``step`` plain Python
     functions or numba ``njit`` dispatchers, compiled by mfcbench for the fixed signatures);
-    ``description``: one line; ``source``: citation of the law.
+    ``description``: one line; ``source``: citation of the law; ``tunable``: the search
+    space of ``mfcbench tune`` (:class:`Tunable`, optional: without it the tuner skips the
+    plug-in).
     """
 
     name: str
@@ -185,6 +213,7 @@ class ControllerPlugin:
     step: Callable[..., Any]
     description: str = ""
     source: str = ""
+    tunable: tuple[Tunable, ...] = ()
 
     @property
     def level_code(self) -> int:

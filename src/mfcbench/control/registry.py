@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import math
 import re
 import sys
 import threading
@@ -35,7 +36,7 @@ import numba
 from numba import types
 
 from .layout import KIND_NAMES
-from .plugin import LEVELS, ControllerPlugin
+from .plugin import LEVELS, ControllerPlugin, Tunable
 
 __all__ = [
     "BUILTIN_DESCRIPTIONS",
@@ -193,6 +194,41 @@ def _check_definition(entry: str, plugin: ControllerPlugin) -> None:
         raise PluginError(f"{who}: pack must be callable (params, context) -> (array, state_size)")
     _check_arity(entry, plugin, "init", INIT_ARGS)
     _check_arity(entry, plugin, "step", STEP_ARGS)
+    _check_tunable(who, plugin)
+
+
+def tunable_problem(t: Tunable) -> str | None:
+    """Why a declared tunable parameter's bounds or axis are refused (None: accepted)."""
+    if t.scale not in ("log", "linear"):
+        return f"scale must be 'log' or 'linear' (got {t.scale!r})"
+    ok = all(isinstance(v, int | float) and not isinstance(v, bool) for v in (t.lo, t.hi))
+    if not ok or not (math.isfinite(t.lo) and math.isfinite(t.hi) and t.lo < t.hi):
+        return f"bounds must be finite numbers lo < hi (got [{t.lo!r}, {t.hi!r}])"
+    if t.scale == "log" and not t.lo > 0:
+        return f"bounds of a log axis must be > 0 (got [{t.lo!r}, {t.hi!r}])"
+    return None
+
+
+def _check_tunable(who: str, plugin: ControllerPlugin) -> None:
+    """The declared search space: Tunable items, distinct paths into fields of ``params``,
+    valid bounds (mfcbench tune, docs/tuning.md)."""
+    if not isinstance(plugin.tunable, tuple | list):
+        raise PluginError(f"{who}: tunable must be a tuple of mfcbench.control.plugin.Tunable")
+    seen: set[str] = set()
+    for i, t in enumerate(plugin.tunable):
+        if not isinstance(t, Tunable):
+            raise PluginError(f"{who}: tunable[{i}] is a {type(t).__name__}, not a Tunable")
+        where = f"{who}: tunable[{i}] {t.path!r}"
+        head = t.path.split(".")[0] if isinstance(t.path, str) else None
+        if head not in plugin.params.model_fields:
+            fields = ", ".join(plugin.params.model_fields)
+            raise PluginError(f"{where}: not a parameter of {plugin.params.__name__} ({fields})")
+        if t.path in seen:
+            raise PluginError(f"{where}: declared twice")
+        seen.add(t.path)
+        problem = tunable_problem(t)
+        if problem:
+            raise PluginError(f"{where}: {problem}")
 
 
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")

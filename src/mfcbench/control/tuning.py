@@ -38,6 +38,7 @@ from .config import ChannelGains, ControllerConfig, hover_alpha
 from .margins import loop_margin
 
 __all__ = [
+    "BANDWIDTH_BOUNDS_RAD_S",
     "Authority",
     "Design",
     "TuningError",
@@ -59,6 +60,15 @@ FILTER_TAU_MIN_S = 0.01
 FILTER_MOTOR_RATIO = 2.0
 W_MIN_RAD_S = 0.05
 W_MAX_RAD_S = 200.0
+
+#: the bounds [rad/s] within which ``mfcbench tune`` searches a bandwidth of each group, for
+#: every law that has it (built-in laws and plug-ins that state bandwidths): wide enough to
+#: hold every derived bandwidth of the shipped airframes (position <= attitude / 5 <= 8)
+BANDWIDTH_BOUNDS_RAD_S: dict[str, tuple[float, float]] = {
+    "position": (0.5, 8.0),
+    "attitude": (3.0, 40.0),
+    "yaw": (1.0, 20.0),
+}
 
 GROUP_OF = {"x": "position", "y": "position", "z": "position", "phi": "attitude",
             "theta": "attitude", "psi": "yaw"}  # fmt: skip

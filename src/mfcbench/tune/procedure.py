@@ -28,6 +28,13 @@ processes or a Dask cluster needs; it is in scipy (no new dependency).
 Output: a scenario that ``extends:`` the original with the tuned controllers and the held-out
 set (``tuning.holdout``: its seed, samples and cases) for the verdict (``mfcbench run``), and a
 tuning record (JSON: settings, search space, every evaluation, best values, budget used).
+
+``only``: tune just the named controllers and update the existing tuned file and record in
+place, the other controllers keeping their tuned entries and records. Each controller's search
+depends on nothing but its own entry, its space and the shared settings (its own optimiser,
+seeded alike, its own costs), so a controller tuned alone gets what it gets beside the others;
+the update is refused when the record was made with other settings (objective, budget,
+population, training set, optimiser seed).
 """
 
 from __future__ import annotations
@@ -49,12 +56,13 @@ from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
 from .. import __version__
+from ..control.registry import PluginError, load_plugin
 from ..metrics import tidy_rows
 from ..run.executors import BatchOutput, ExecutorName, run_batches
 from ..run.results import atomic_write, write_json
 from ..scenario import flat_text, load_scenario_sources, loads_scenario, plan_tasks, sources_hash
 from ..scenario.models import ControllerSpec, Scenario, TuningSpec
-from .space import Parameter, apply, search_space, with_derived
+from .space import Parameter, SpaceError, apply, plugin_space, search_space, with_derived
 
 __all__ = ["TuneError", "TuneResult", "aggregate", "tune_scenario"]
 
@@ -319,7 +327,7 @@ def _tune_one(
                 "path": p.path,
                 "lo": p.lo,
                 "hi": p.hi,
-                "scale": "odd integer" if p.odd_integer else "log10",
+                "scale": p.scale,
                 "start": p.start,
                 "best": best_values[p.path],
             }
@@ -352,16 +360,83 @@ def _complete_entries(
     for c in scenario.controllers:
         entry = c.model_dump(mode="json", exclude_none=True)
         if entry["kind"] == "plugin":
-            skipped[c.name] = (
-                f"{c.name!r} is a plug-in controller: its law and parameters are its own, "
-                "not tuned (kept as in the file)"
-            )
+            plugin = load_plugin(entry["entry"])
+            if not plugin.tunable:
+                skipped[c.name] = (
+                    f"{c.name!r} is a plug-in controller: its law and parameters are its own, "
+                    "not tuned (kept as in the file)"
+                )
+            else:
+                entry["params"] = _plugin_params(plugin, entry.get("params", {}))
         else:
             entry, filled = with_derived(entry, c.config(nominal))
             if filled:
                 derived[c.name] = filled
         entries.append(entry)
     return entries, derived, skipped
+
+
+def _plugin_params(plugin: Any, raw: dict[str, Any]) -> dict[str, Any]:
+    """``raw`` as the plug-in's model validates it (what was given, normalised), with the
+    default of each declared tunable parameter not given (the start of its search)."""
+    model = plugin.params.model_validate(raw)
+    given = model.model_dump(mode="json", exclude_unset=True)
+    full = model.model_dump(mode="json")
+    for t in plugin.tunable:
+        parts = t.path.split(".")
+        src: Any = full
+        for part in parts:
+            src = src.get(part) if isinstance(src, dict) else None
+        if src is None:
+            continue
+        node = given
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node.setdefault(parts[-1], src)
+    return given
+
+
+def _space(entry: dict[str, Any], spec: TuningSpec) -> list[Parameter]:
+    """The controller's search space with the scenario's bounds (tuning.bounds, then
+    tuning.controller_bounds of this controller)."""
+    own = spec.controller_bounds.get(entry["name"], {})
+    if entry["kind"] == "plugin":
+        return plugin_space(entry, load_plugin(entry["entry"]).tunable, own)
+    return search_space(entry, {**spec.bounds, **own})
+
+
+#: the settings a controller's search depends on besides its own entry (an update with
+#: ``only`` must find them unchanged in the record)
+_SEARCH_SETTINGS = ("objective", "budget", "population", "train", "seed", "bounds")
+
+
+def _previous(
+    path: Path, tuned_path: Path, record_path: Path, spec: TuningSpec
+) -> tuple[dict[str, dict[str, Any]], dict[str, Any]]:
+    """The tuned entries (by name) and the record an update with ``only`` starts from."""
+    if not (tuned_path.exists() and record_path.exists()):
+        raise TuneError(
+            f"{path}: --only updates {tuned_path.name} and {record_path.name}, which are not "
+            "there: tune every controller first (without --only)"
+        )
+    import json
+
+    try:
+        record = json.loads(record_path.read_text())
+        tuned = yaml.safe_load(tuned_path.read_text())
+        entries = {c["name"]: c for c in tuned["controllers"]}
+        settings = record["tuning"]
+    except (ValueError, KeyError, TypeError) as exc:
+        raise TuneError(f"{record_path}: not a tuning record and tuned file ({exc})") from None
+    now = spec.model_dump(mode="json")
+    changed = [k for k in _SEARCH_SETTINGS if settings.get(k) != now[k]]
+    if changed:
+        raise TuneError(
+            f"{record_path}: tuned with other settings ({', '.join(changed)} differ from the "
+            "tuning: block): the other controllers would not be tuned by the same procedure; "
+            "tune every controller (without --only)"
+        )
+    return entries, record
 
 
 def _relative(target: Path, start: Path) -> str:
@@ -376,9 +451,12 @@ def tune_scenario(
     workers: int | None = None,
     address: str | None = None,
     progress: Callable[[str, int, int], None] | None = None,
+    only: Sequence[str] | None = None,
 ) -> TuneResult:
     """Tune every controller of a scenario file by its ``tuning:`` block; write
-    ``<stem>-tuned.yaml`` and ``<stem>-tuning.json`` in ``out_dir`` (default: beside the file)."""
+    ``<stem>-tuned.yaml`` and ``<stem>-tuning.json`` in ``out_dir`` (default: beside the file).
+    ``only``: tune just these controllers and update those two files in place (the others
+    keep their tuned entries and records)."""
     t0 = time.perf_counter()
     path = Path(path)
     scenario, sources = load_scenario_sources(path)  # ScenarioError with file:line:col
@@ -388,16 +466,37 @@ def tune_scenario(
     base = yaml.safe_load(flat_text(sources))
     base.pop("extends", None)
     evaluator = _Evaluator(base, scenario, executor, workers, address)
-    names = spec.controllers or [c.name for c in scenario.controllers]
-    entries, derived, skipped = _complete_entries(scenario, spec)
+    all_names = [c.name for c in scenario.controllers]
+    names = spec.controllers or all_names
+    out = path.parent if out_dir is None else Path(out_dir)
+    tuned_path = out / f"{path.stem}-tuned.yaml"
+    record_path = out / f"{path.stem}-tuning.json"
+    previous: tuple[dict[str, dict[str, Any]], dict[str, Any]] | None = None
+    if only is not None:
+        unknown = [n for n in only if n not in all_names]
+        if unknown or not only:
+            raise TuneError(
+                f"{path}: --only: unknown controller {', '.join(map(repr, unknown))} "
+                f"(known: {', '.join(all_names)})"
+            )
+        names = list(dict.fromkeys(only))
+        previous = _previous(path, tuned_path, record_path, spec)
+    try:
+        entries, derived, skipped = _complete_entries(scenario, spec)
+    except PluginError as exc:
+        raise TuneError(f"{path}: {exc}") from None
     results: dict[str, Any] = {}
-    todo = [
-        (i, e, search_space(e, spec.bounds))
-        for i, e in enumerate(entries)
-        if e["name"] in names and e["name"] not in skipped
-    ]
+    todo = []
+    for i, e in enumerate(entries):
+        if e["name"] not in names or e["name"] in skipped:
+            continue
+        try:
+            space = _space(e, spec)
+        except SpaceError as exc:
+            raise TuneError(f"{path}: controller {e['name']!r}: {exc}") from None
+        todo.append((i, e, space))
     if not todo:
-        raise TuneError(f"{path}: no built-in controller to tune ({'; '.join(skipped.values())})")
+        raise TuneError(f"{path}: no controller to tune ({'; '.join(skipped.values())})")
     for _, e, space in todo:
         if not space:
             raise TuneError(f"{path}: controller {e['name']!r} has no tunable parameter")
@@ -428,12 +527,22 @@ def tune_scenario(
             raise r
         entries[todo[k][0]] = r.pop("tuned")
         results[e["name"]] = r
+    if previous is not None:  # the others: as the last tuning left them
+        kept, old = previous
+        entries = [
+            entries[i] if c.name in names or c.name not in kept else kept[c.name]
+            for i, c in enumerate(scenario.controllers)
+        ]
+        results = {
+            n: results[n] if n in results else old["controllers"][n]
+            for n in all_names
+            if n in results or n in old.get("controllers", {})
+        }
+        derived = {n: (derived if n in names else old.get("derived", {})).get(n) for n in all_names}
+        derived = {n: v for n, v in derived.items() if v}
     tuned_entries = entries
 
-    out = path.parent if out_dir is None else Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    tuned_path = out / f"{path.stem}-tuned.yaml"
-    record_path = out / f"{path.stem}-tuning.json"
     tuned: dict[str, Any] = {
         "extends": _relative(path, out),
         # ignored by the loader (x- key), kept in every run's manifest: where the record is
@@ -478,6 +587,24 @@ def tune_scenario(
         "executor": executor,
         "wall_s": round(time.perf_counter() - t0, 3),
     }
+    if previous is not None:
+        old = previous[1]
+        record["created_utc"] = old.get("created_utc", record["created_utc"])
+        record["skipped"] = {
+            k: v for k, v in {**old.get("skipped", {}), **skipped}.items() if k not in results
+        }
+        record["executor"] = old.get("executor", executor)
+        record["wall_s"] = old.get("wall_s", record["wall_s"])
+        update = {
+            "controllers": names,
+            "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "scenario_sha256": record["scenario"]["sha256"],
+            "executor": executor,
+            "wall_s": round(time.perf_counter() - t0, 3),
+        }
+        record["updates"] = [*old.get("updates", []), update]
+        for key, value in old.items():  # what else the record says (a note) is kept
+            record.setdefault(key, value)
     text = header + yaml.safe_dump(tuned, sort_keys=False, allow_unicode=True)
     loads_scenario(text, str(tuned_path))  # the output must be a valid scenario
     with atomic_write(tuned_path) as fh:

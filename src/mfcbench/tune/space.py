@@ -15,12 +15,17 @@ tunable parameters, each named by its path in the entry:
 An entry that leaves its gains, sliding term, observer or finite-difference filter out (the
 derived-gains rule, control.tuning) is first completed by :func:`with_derived` with the values
 the rule gives on the nominal airframe (what ``ControllerSpec.config(nominal)`` flies), so
-that the derived values are the search's start and are tuned like given ones. Plug-in
-controllers (``kind: plugin``) have no search space here: their law and parameters are their
-own, the tuner leaves them as they are.
+that the derived values are the search's start and are tuned like given ones.
+
+A plug-in controller (``kind: plugin``) has the search space its plug-in declares
+(``ControllerPlugin.tunable``, :func:`plugin_space`): ``params.<path>`` for each declared
+parameter, ``params.<path>.<i>`` for each element of a list-valued one, within the declared
+bounds on the declared axis (log or linear), started from the value the scenario flies. A
+plug-in that declares none is left as the scenario gives it.
 
 Bounds come from :data:`mfcbench.scenario.models.tuning.DEFAULT_BOUNDS` (the same for every
-controller), replaced by the scenario's ``tuning.bounds``; explicit gains span a factor
+controller), replaced by the scenario's ``tuning.bounds``, then by its
+``tuning.controller_bounds`` of that controller; explicit gains span a factor
 RELATIVE_SPAN around their value. Every parameter is a positive scale and is searched on
 log10 of its value (a bandwidth of 1 and 2 rad/s are as far apart as 10 and 20); the window
 is searched on a linear axis and rounded to the nearest odd integer. Controller sample time,
@@ -39,7 +44,7 @@ import numpy as np
 
 from ..scenario.models.tuning import DEFAULT_BOUNDS, RELATIVE_SPAN
 
-__all__ = ["Parameter", "apply", "search_space", "with_derived"]
+__all__ = ["Parameter", "SpaceError", "apply", "plugin_space", "search_space", "with_derived"]
 
 #: the gain groups of a controller entry and the channel whose derived value each one takes
 #: (the rule gives one value per group: control.tuning.fill_rules)
@@ -48,26 +53,37 @@ _GROUP_CHANNEL = {"position": "x", "attitude": "phi", "yaw": "psi"}
 _NYQUIST_MARGIN = 0.9  # observer bandwidths stay below 0.9 pi / dt_s
 
 
+class SpaceError(ValueError):
+    """A declared search space the controller entry cannot be searched on."""
+
+
 @dataclass(frozen=True)
 class Parameter:
-    """One tunable parameter: its path in the controller entry, bounds, start value."""
+    """One tunable parameter: its path in the controller entry, bounds, start value, axis
+    (log10 of the value by default; linear; odd integers for the estimator window)."""
 
     path: str
     lo: float
     hi: float
     start: float
     odd_integer: bool = False
+    linear: bool = False
+
+    @property
+    def scale(self) -> str:
+        return "odd integer" if self.odd_integer else "linear" if self.linear else "log10"
 
     @property
     def bounds(self) -> tuple[float, float]:
-        """Bounds of the search variable (log10 of the value; the value for the window)."""
-        if self.odd_integer:
+        """Bounds of the search variable (log10 of the value; the value for the window and
+        a linear axis)."""
+        if self.odd_integer or self.linear:
             return (self.lo, self.hi)
         return (math.log10(self.lo), math.log10(self.hi))
 
     def encode(self, value: float) -> float:
         v = min(max(value, self.lo), self.hi)
-        return v if self.odd_integer else math.log10(v)
+        return v if self.odd_integer or self.linear else math.log10(v)
 
     def decode(self, u: float) -> float:
         """The parameter value of search variable ``u`` (clipped to the bounds)."""
@@ -80,13 +96,15 @@ class Parameter:
             return float(min(max(k, k_lo), k_hi))
         if u in (a, b):  # exactly the bound (10 ** log10(hi) may differ from hi)
             return self.lo if u == a else self.hi
+        if self.linear:
+            return u
         return float(min(max(10.0**u, self.lo), self.hi))
 
 
 def _get(entry: Mapping[str, Any], path: str) -> Any:
     node: Any = entry
     for part in path.split("."):
-        node = node[part]
+        node = node[int(part)] if isinstance(node, list) else node[part]
     return node
 
 
@@ -173,14 +191,52 @@ def search_space(
     return out
 
 
+def plugin_space(
+    entry: Mapping[str, Any],
+    tunable: Sequence[Any],
+    overrides: Mapping[str, Sequence[float]] | None = None,
+) -> list[Parameter]:
+    """The search space a plug-in declares (``ControllerPlugin.tunable``, a sequence of
+    :class:`mfcbench.control.plugin.Tunable`) on a plug-in controller entry whose ``params``
+    hold every declared parameter's value (the start; a list: one parameter per element),
+    in the declared order. ``overrides``: bounds by path (``params.<path>`` for every element
+    of a list, ``params.<path>.<i>`` for one). SpaceError when a value is missing or is not
+    a number or a list of numbers."""
+    overrides = overrides or {}
+    out: list[Parameter] = []
+    for t in tunable:
+        path = f"params.{t.path}"
+        try:
+            value = _get(entry, path)
+        except (KeyError, IndexError, TypeError, ValueError):
+            value = None
+        if value is None:
+            raise SpaceError(
+                f"{path}: the plug-in declares it tunable but the controller has no value of it "
+                "(give it under params: the search starts from it)"
+            )
+        items = (
+            [(path, value)]
+            if not isinstance(value, list)
+            else [(f"{path}.{i}", v) for i, v in enumerate(value)]
+        )
+        for p, v in items:
+            if not isinstance(v, int | float) or isinstance(v, bool):
+                raise SpaceError(f"{p}: a tunable parameter must be a number (got {v!r})")
+            lo, hi = overrides.get(p, overrides.get(path, (t.lo, t.hi)))
+            out.append(Parameter(p, float(lo), float(hi), float(v), linear=t.scale == "linear"))
+    return out
+
+
 def apply(entry: Mapping[str, Any], space: Sequence[Parameter], u: np.ndarray) -> dict[str, Any]:
     """A copy of ``entry`` with the values of search vector ``u`` (one per parameter)."""
     out = copy.deepcopy(dict(entry))
     for p, ui in zip(space, np.asarray(u, dtype=float), strict=True):
         parts = p.path.split(".")
-        node = out
+        node: Any = out
         for part in parts[:-1]:
-            node = node[part]
+            node = node[int(part)] if isinstance(node, list) else node[part]
         value = p.decode(ui)
-        node[parts[-1]] = int(value) if p.odd_integer else value
+        last: Any = int(parts[-1]) if isinstance(node, list) else parts[-1]
+        node[last] = int(value) if p.odd_integer else value
     return out

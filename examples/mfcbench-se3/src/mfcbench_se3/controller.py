@@ -22,6 +22,15 @@ position_gain, k_R = J attitude_gain), as in RotorPy's SE3Control, whose default
 The output is (f, M) = (u_z, u_phi, u_theta, u_psi): level "u" of mfcbench, which allocates
 it to the rotors (eq. 18 of Bouzid et al.).
 
+The gains may instead be given as bandwidths (``bandwidth_rad_s``: position, attitude (roll
+and pitch), yaw [rad/s]), the terms of the built-in laws: each axis a double pole at -w of its
+PD error dynamics, e'' + k_d e' + k e = 0 per unit mass or inertia, so k = w^2, k_d = 2 w
+(position_gain, velocity_gain from the position bandwidth on x, y, z; attitude_gain,
+rate_gain from the attitude bandwidth on roll and pitch and the yaw bandwidth on yaw). These
+are the plug-in's tunable parameters (``tunable``: searched by ``mfcbench tune`` within the
+bounds of the built-in laws' bandwidths, mfcbench.control.plugin.BANDWIDTH_BOUNDS_RAD_S), so
+the SE(3) law is tuned on three numbers, as PID is.
+
 Parameters vector (pack): 0:3 position_gain [1/s^2], 3:6 velocity_gain [1/s], 6:9
 attitude_gain [1/s^2], 9:12 rate_gain [1/s], 12 rate_feedforward (0/1).
 State vector: 0:3 W_d of the previous sample [rad/s], 3 started flag.
@@ -35,9 +44,10 @@ from typing import Annotated
 import numba
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
 from mfcbench.control.plugin import (
+    BANDWIDTH_BOUNDS_RAD_S,
     NOM_DT,
     NOM_G,
     NOM_IX,
@@ -48,6 +58,7 @@ from mfcbench.control.plugin import (
     NOM_THRUST_MIN,
     ControllerPlugin,
     PluginContext,
+    Tunable,
 )
 
 __all__ = ["SE3", "SE3Params", "pack", "se3_init", "se3_step"]
@@ -71,9 +82,23 @@ PositiveVec3 = Annotated[
 ]
 
 
+_GAINS = ("position_gain", "velocity_gain", "attitude_gain", "rate_gain")
+
+
+class SE3Bandwidths(BaseModel):
+    """Bandwidths [rad/s] of the double poles: k = w^2, k_d = 2 w per unit mass or inertia."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+    position: float = Field(gt=0, description="x, y, z [rad/s]")
+    attitude: float = Field(gt=0, description="roll and pitch [rad/s]")
+    yaw: float = Field(gt=0, description="yaw [rad/s]")
+
+
 class SE3Params(BaseModel):
     """Gains of the geometric controller, per unit mass (position) and inertia (attitude).
-    Each is a number (the same on the three axes) or three values (x, y, z axes)."""
+    Each is a number (the same on the three axes) or three values (x, y, z axes); or
+    ``bandwidth_rad_s`` (position, attitude, yaw), which sets all four (k = w^2, k_d = 2 w)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
@@ -94,15 +119,41 @@ class SE3Params(BaseModel):
         description="desired body rates W_d from the reference jerk (flatness); off: W_d = 0, "
         "RotorPy's SE3Control",
     )
+    bandwidth_rad_s: SE3Bandwidths | None = Field(
+        default=None,
+        description="the gains as double poles at -w (k = w^2, k_d = 2 w): position, attitude "
+        "(roll, pitch), yaw [rad/s]; instead of the four gains",
+    )
+
+    @model_validator(mode="after")
+    def _one_way(self) -> SE3Params:
+        if self.bandwidth_rad_s is not None:
+            both = [g for g in _GAINS if g in self.model_fields_set]
+            if both:
+                raise ValueError(
+                    f"give either bandwidth_rad_s or the gains, not both (also {', '.join(both)})"
+                )
+        return self
+
+    def gains(self) -> tuple[list[float], list[float], list[float], list[float]]:
+        """(position_gain, velocity_gain, attitude_gain, rate_gain), from the bandwidths when
+        given (k = w^2, k_d = 2 w)."""
+        bw = self.bandwidth_rad_s
+        if bw is None:
+            return self.position_gain, self.velocity_gain, self.attitude_gain, self.rate_gain
+        w_att = [bw.attitude, bw.attitude, bw.yaw]
+        return (
+            [bw.position**2] * 3,
+            [2.0 * bw.position] * 3,
+            [w * w for w in w_att],
+            [2.0 * w for w in w_att],
+        )
 
 
 def pack(params: SE3Params, context: PluginContext) -> tuple[NDArray[np.float64], int]:
     """Parameter vector (13,) and state size 4 (see the module docstring)."""
     p = np.zeros(13)
-    p[0:3] = params.position_gain
-    p[3:6] = params.velocity_gain
-    p[6:9] = params.attitude_gain
-    p[9:12] = params.rate_gain
+    p[0:3], p[3:6], p[6:9], p[9:12] = params.gains()
     p[12] = 1.0 if params.rate_feedforward else 0.0
     return p, 4
 
@@ -236,4 +287,13 @@ SE3 = ControllerPlugin(
     step=se3_step,
     description="geometric tracking control on SE(3), thrust and moment",
     source="Lee, Leok, McClamroch, CDC 2010",
+    # the search space of mfcbench tune: the bandwidths, within the built-in laws' bounds
+    tunable=tuple(
+        Tunable(f"bandwidth_rad_s.{group}", *BANDWIDTH_BOUNDS_RAD_S[group], description=text)
+        for group, text in (
+            ("position", "x, y, z double pole [rad/s]"),
+            ("attitude", "roll, pitch double pole [rad/s]"),
+            ("yaw", "yaw double pole [rad/s]"),
+        )
+    ),
 )

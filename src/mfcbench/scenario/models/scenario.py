@@ -320,6 +320,52 @@ class Scenario(_Model):
                 out.append((loc, f"{msg}{where}"))
         return out
 
+    def _controller_bounds_problems(self, tuning: TuningSpec) -> list[tuple[Loc, str]]:
+        """tuning.controller_bounds: known controllers, parameters each one has, bounds valid
+        on the parameter's axis (a plug-in's declared space: control.plugin.Tunable)."""
+        from ...control.registry import PluginError, load_plugin
+        from .tuning import UNKNOWN_BOUND, known_bound_key, pair_problem
+
+        out: list[tuple[Loc, str]] = []
+        by_name = {c.name: c for c in self.controllers}
+        for name, per in tuning.controller_bounds.items():
+            c = by_name.get(name)
+            if c is None:
+                out.append(
+                    (
+                        ("tuning", "controller_bounds", name),
+                        f"unknown controller {name!r} (known: {list(by_name)})",
+                    )
+                )
+                continue
+            declared: dict[str, bool] = {}  # path -> log axis
+            if c.kind == "plugin":
+                try:
+                    declared = {
+                        f"params.{t.path}": t.scale == "log"
+                        for t in load_plugin(c.entry).tunable  # type: ignore[union-attr]
+                    }
+                except PluginError:
+                    continue  # reported at the controller's entry
+            for key, pair in per.items():
+                loc: Loc = ("tuning", "controller_bounds", name, key)
+                if c.kind == "plugin":
+                    base = key.rsplit(".", 1)[0] if key.rsplit(".", 1)[-1].isdigit() else key
+                    if base not in declared:
+                        known = ", ".join(declared) or "none: the plug-in declares no tunable"
+                        out.append((loc, f"not a tunable parameter of {name!r} ({known})"))
+                        continue
+                    log = declared[base]
+                else:
+                    if not known_bound_key(key):
+                        out.append((loc, UNKNOWN_BOUND))
+                        continue
+                    log = True
+                problem = pair_problem(pair, log=log)
+                if problem:
+                    out.append((loc, problem))
+        return out
+
     def _tuning_problems(self, tuning: TuningSpec) -> list[tuple[Loc, str]]:
         from ...metrics import metric_names
 
@@ -337,6 +383,7 @@ class Scenario(_Model):
                 out.append(
                     (("tuning", "controllers", i), f"unknown controller {name!r} (known: {names})")
                 )
+        out += self._controller_bounds_problems(tuning)
         known = [m for m in metric_names() if not m.startswith("run.diverged")]
         wanted: list[tuple[Loc, str]] = [
             (("tuning", "objective", "metric"), tuning.objective.metric)

@@ -7,6 +7,7 @@ import math
 
 from pydantic import Field, model_validator
 
+from ...control.tuning import BANDWIDTH_BOUNDS_RAD_S
 from ..errors import Loc, RuleError
 from .base import NonNeg, Pos, _Model
 
@@ -28,11 +29,7 @@ def _per_key(
 #: entry; the same for every controller that has the parameter (docs/tuning.md). Searched on a
 #: log scale (all are positive scales), the estimator window on odd integers.
 DEFAULT_BOUNDS: dict[str, tuple[float, float]] = {
-    **_per_key(
-        "gains",
-        ".bandwidth_rad_s",
-        {"position": (0.5, 8.0), "attitude": (3.0, 40.0), "yaw": (1.0, 20.0)},
-    ),
+    **_per_key("gains", ".bandwidth_rad_s", BANDWIDTH_BOUNDS_RAD_S),
     **_per_key(
         "sliding.ks", "", {"position": (0.01, 10.0), "attitude": (0.05, 50.0), "yaw": (0.01, 10.0)}
     ),
@@ -78,6 +75,24 @@ def known_bound_key(key: str) -> bool:
 
 def _finite_pair(pair: list[float]) -> bool:
     return len(pair) == 2 and all(math.isfinite(v) for v in pair) and 0 < pair[0] < pair[1]
+
+
+#: the message for a bounds key no built-in law has
+UNKNOWN_BOUND = (
+    "unknown parameter (known: gains.<group or channel>.bandwidth_rad_s, "
+    "gains.<key>.kp|ki|kd, sliding.ks.<key>, sliding.boundary_layer.<key>, "
+    "observer.bandwidth_rad_s.<key>, estimator.window, "
+    "estimator.filter_tau_s, alpha.<channel>)"
+)
+
+
+def pair_problem(pair: list[float], log: bool = True) -> str | None:
+    """Why ``[lo, hi]`` is refused as search bounds (None: accepted); > 0 on a log axis."""
+    ok = len(pair) == 2 and all(math.isfinite(v) for v in pair) and pair[0] < pair[1]
+    if not ok or (log and not pair[0] > 0):
+        need = "0 < lo < hi" if log else "lo < hi, finite"
+        return f"must be [lo, hi] with {need} (got {pair})"
+    return None
 
 
 #: how the per-run costs of a candidate are combined over the training runs
@@ -144,6 +159,12 @@ class TuningSpec(_Model):
         description="search bounds [lo, hi] by parameter path (e.g. "
         "gains.position.bandwidth_rad_s), replacing the defaults for every controller",
     )
+    controller_bounds: dict[str, dict[str, list[float]]] = Field(
+        default_factory=dict,
+        description="search bounds [lo, hi] of one controller, by controller name then "
+        "parameter path (a plug-in's: params.<its declared path>, or params.<path>.<i> for one "
+        "element of a list), replacing bounds and the defaults for that controller",
+    )
     controllers: list[str] | None = Field(
         default=None, description="controllers tuned (default: every one)"
     )
@@ -169,19 +190,16 @@ class TuningSpec(_Model):
             )
         for key, pair in self.bounds.items():
             if not known_bound_key(key):
-                problems.append(
-                    (
-                        ("bounds", key),
-                        "unknown parameter (known: gains.<group or channel>.bandwidth_rad_s, "
-                        "gains.<key>.kp|ki|kd, sliding.ks.<key>, sliding.boundary_layer.<key>, "
-                        "observer.bandwidth_rad_s.<key>, estimator.window, "
-                        "estimator.filter_tau_s, alpha.<channel>)",
-                    )
-                )
+                problems.append((("bounds", key), UNKNOWN_BOUND))
             elif not _finite_pair(pair):
                 problems.append(
                     (("bounds", key), f"must be [lo, hi] with 0 < lo < hi (got {pair})")
                 )
+        for name, per in self.controller_bounds.items():  # names and axes: Scenario checks
+            for key, pair in per.items():
+                problem = pair_problem(pair, log=False)
+                if problem:
+                    problems.append((("controller_bounds", name, key), problem))
         if problems:
             raise RuleError(problems)
         return self

@@ -1,0 +1,212 @@
+# yaml-language-server: $schema=../schema/scenario.schema.json
+# Tuned by `mfcbench tune plugin-se3.yaml` (mfcbench 0.1.0): differential evolution, seed 0,
+# 96 evaluations per controller on the training set; record: plugin-se3-tuning.json.
+# Run it for the verdict on the held-out samples (seed 12).
+extends: plugin-se3.yaml
+x-tuning:
+  record: plugin-se3-tuning.json
+  optimizer: scipy.optimize.differential_evolution
+  seed: 0
+  budget: 96
+  train:
+    cases:
+    - mocap EKF uncertain
+    - GNSS outdoor uncertain
+    samples: 4
+    seed: 11
+name: 'F450 quadrotor: the paper''s controllers and SE(3) geometric control (plug-in)
+  (tuned by mfcbench tune, held-out samples)'
+seed: 12
+monte_carlo:
+  samples: 100
+cases:
+- name: mocap EKF uncertain
+  description: motion capture indoors, EKF, parameters sampled per sample
+  disturbances:
+    uncertainty: &id001
+      mass_rel: 0.2
+      inertia_rel: 0.2
+      thrust_coeff_rel: 0.1
+      drag_coeff_rel: 0.1
+      mode: sampled
+      distribution: uniform
+  sensors:
+    imu:
+      preset: icm42688
+    position:
+      preset: vicon
+    heading:
+      preset: mocap-yaw
+  estimation:
+    kind: ekf
+- name: GNSS outdoor uncertain
+  description: GNSS outdoors in wind, EKF, parameters sampled per sample
+  disturbances:
+    wind:
+    - kind: constant
+      velocity_m_s:
+      - 3.0
+      - 0.0
+      - 0.0
+    - kind: gust
+      start_s: 15.0
+      length_s: 2.0
+      amplitude_m_s:
+      - 0.0
+      - 3.0
+      - 0.0
+    - kind: dryden
+      intensity: moderate
+    uncertainty: *id001
+  sensors:
+    imu:
+      preset: icm42688
+    position:
+      preset: ublox-m8
+    heading:
+      preset: magnetometer
+    baro:
+      preset: ms5611
+  estimation:
+    kind: ekf
+controllers:
+- kind: pid
+  name: PID
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  ref_filter_tau_s: 0.02
+  gains:
+    position:
+      bandwidth_rad_s: 4.340539054790782
+    attitude:
+      bandwidth_rad_s: 6.641179309086122
+    yaw:
+      bandwidth_rad_s: 15.229742654603792
+- kind: ipid
+  name: iPID
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  ref_filter_tau_s: 0.02
+  estimator:
+    input: delivered
+    kind: algebraic
+    window: 19
+  alpha: {}
+  gains:
+    position:
+      bandwidth_rad_s: 4.23836526086429
+    attitude:
+      bandwidth_rad_s: 3.936360090903623
+    yaw:
+      bandwidth_rad_s: 3.2323657935935035
+- kind: rmfc
+  name: R-MFC
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  ref_filter_tau_s: 0.02
+  estimator:
+    input: delivered
+    kind: algebraic
+    window: 23
+  gains:
+    position:
+      bandwidth_rad_s: 4.068869638877467
+    attitude:
+      bandwidth_rad_s: 3.4578808511486083
+    yaw:
+      bandwidth_rad_s: 4.67570618298853
+- kind: smc
+  name: SMC
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  ref_filter_tau_s: 0.02
+  gains:
+    position:
+      bandwidth_rad_s: 3.728942554331805
+    attitude:
+      bandwidth_rad_s: 10.973771194055718
+    yaw:
+      bandwidth_rad_s: 6.991810537683197
+  sliding:
+    ks:
+      position: 0.7721143709589687
+      attitude: 0.2770237565732409
+      yaw: 0.2495203046679011
+    boundary_layer:
+      position: 0.17790847476595908
+      attitude: 1.0132172134273674
+      yaw: 1.483884347476248
+- kind: smc_mfc
+  name: SMC-MFC
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  ref_filter_tau_s: 0.02
+  estimator:
+    input: delivered
+    kind: algebraic
+    window: 33
+  gains:
+    position:
+      bandwidth_rad_s: 3.8347964176845166
+    attitude:
+      bandwidth_rad_s: 3.1082098659141755
+    yaw:
+      bandwidth_rad_s: 3.3524612493400694
+  sliding:
+    ks:
+      position: 0.4524263042831206
+      attitude: 22.857552614297543
+      yaw: 0.20427972610717351
+    boundary_layer:
+      position: 0.9311826672890233
+      attitude: 6.700373539329891
+      yaw: 6.792164983186075
+- kind: adrc
+  name: ADRC
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  ref_filter_tau_s: 0.02
+  gains:
+    position:
+      bandwidth_rad_s: 4.391548477422667
+    attitude:
+      bandwidth_rad_s: 3.692774257793484
+    yaw:
+      bandwidth_rad_s: 4.693967786309399
+  observer:
+    bandwidth_rad_s:
+      position: 6.953248536874486
+      attitude: 36.343900061194766
+      yaw: 9.026155924394008
+- kind: plugin
+  name: SE3
+  entry: se3
+  dt_s: 0.005
+  limits:
+    tilt_max_deg: 35.0
+    thrust_min_ratio: 0.1
+    thrust_max_ratio: 2.5
+  params:
+    bandwidth_rad_s:
+      position: 7.660325873054938
+      attitude: 24.143403693402973
+      yaw: 1.497134216352066
+tuning: null
