@@ -171,3 +171,27 @@ def test_list_parameters_element_wise_and_linear_axis() -> None:
     assert entry["params"]["gain"] == [81.0, 20.0]  # the original is left alone
     with pytest.raises(SpaceError, match=r"params\.missing: the plug-in declares it tunable"):
         plugin_space(entry, [Tunable("missing", 1.0, 2.0)])
+
+
+def test_plugin_study_is_tuned_like_the_paper_study_and_judged_like_its_verdict() -> None:
+    """scenarios/plugin-se3.yaml: the paper study's tuning settings, training set and built-in
+    entries, so its built-in laws' tuned entries are the paper study's (each search depends on
+    its own entry alone); SE3 tuned on its declared bandwidths with the same budget; the
+    verdict file flies fair-verdict.yaml's held-out set (its cases, samples and seed)."""
+    root = Path(__file__).parents[1] / "scenarios"
+    study, paper = load_scenario(root / "plugin-se3.yaml"), load_scenario(root / "paper-study.yaml")
+    assert study.tuning is not None and paper.tuning is not None
+    same = ("objective", "budget", "population", "train", "seed", "bounds")
+    assert study.tuning.model_dump(include=set(same)) == paper.tuning.model_dump(include=set(same))
+    tuned = load_scenario(root / "plugin-se3-tuned.yaml")
+    verdict = load_scenario(root / "fair-verdict.yaml")
+    assert (tuned.seed, tuned.monte_carlo.samples) == (verdict.seed, verdict.monte_carlo.samples)
+    assert [c.model_dump() for c in tuned.cases] == [c.model_dump() for c in verdict.cases]
+    ours = [c.model_dump() for c in tuned.controllers]
+    built_in = load_scenario(root / "paper-study-tuned.yaml").controllers
+    assert ours[:6] == [c.model_dump() for c in built_in]
+    rec = json.loads((root / "plugin-se3-tuning.json").read_text())["controllers"]
+    se3 = rec["SE3"]
+    assert se3["evaluations"] == rec["PID"]["evaluations"] == paper.tuning.budget
+    best = {p["path"].rsplit(".", 1)[1]: p["best"] for p in se3["parameters"]}
+    assert ours[6]["params"]["bandwidth_rad_s"] == best

@@ -538,8 +538,10 @@ def tune_scenario(
             for n in all_names
             if n in results or n in old.get("controllers", {})
         }
-        derived = {n: (derived if n in names else old.get("derived", {})).get(n) for n in all_names}
-        derived = {n: v for n, v in derived.items() if v}
+        was: dict[str, list[str]] = old.get("derived", {})
+        derived = {
+            n: parts for n in all_names if (parts := (derived if n in names else was).get(n) or [])
+        }
     tuned_entries = entries
 
     out.mkdir(parents=True, exist_ok=True)

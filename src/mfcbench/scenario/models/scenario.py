@@ -342,8 +342,7 @@ class Scenario(_Model):
             if c.kind == "plugin":
                 try:
                     declared = {
-                        f"params.{t.path}": t.scale == "log"
-                        for t in load_plugin(c.entry).tunable  # type: ignore[union-attr]
+                        f"params.{t.path}": t.scale == "log" for t in load_plugin(c.entry).tunable
                     }
                 except PluginError:
                     continue  # reported at the controller's entry
