@@ -3,7 +3,8 @@
 # operations (mfcbench airframes), flying the same figure-eight with SMC-MFC and every other
 # controller of the study. Each preset uses its default parameter set (OS4 for 4 and 8 rotors, RotorS Firefly
 # for 6), so the gallery also shows how one tuning rule carries across airframes: the gains
-# are derived from each airframe (docs/tuning.md).
+# are derived from each airframe (docs/tuning.md), and `mfcbench tune` tunes the rule itself
+# (per-group multipliers shared by every airframe), the same procedure for every controller.
 name: "Airframe gallery: every Fig. 2 configuration with SMC-MFC"
 description: >
   Figure-eight (a = 1.5 m, b = 0.75 m, period 10 s) at 1.5 m with a slow heading rotation,
@@ -65,6 +66,26 @@ cases:
     airframe: {preset: "square-8"}
   - name: "V8"
     airframe: {preset: "V8"}
+
+# One tuning procedure for every controller (`make tune STUDY=airframe-gallery`,
+# docs/tuning.md), on the rule: `space: rule` searches per-group multipliers of the derived
+# bandwidths (and of ADRC's observer, SMC's K_s and Phi; the MFC window is searched as it is),
+# one set for every airframe, each airframe keeping its own derived values scaled alike ("the
+# rule, tuned"). Trained on one layout of each parameter set and rotor count (X4 and H4 on the
+# OS4, X6 on the Firefly, V8 on the OS4 octo) on 2 turbulence samples; the tuned file
+# (airframe-gallery-tuned.yaml) judges every layout, 8 of them never seen, on 4 other samples.
+# Objective, budget and population as the other studies'.
+tuning:
+  space: rule
+  objective:
+    metric: pos3d.rmse_ss
+    penalties: [{metric: run.saturation_fraction, weight: 0.01}]
+    aggregate: geomean
+  budget: 96
+  population: 12
+  train: {cases: [X4, H4, X6, V8], samples: 2, seed: 11}
+  holdout: {samples: 4, seed: 2}
+  seed: 0
 
 monte_carlo: {samples: 1}
 output:

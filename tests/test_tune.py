@@ -270,3 +270,40 @@ def test_fair_verdict_judges_the_training_cases_on_held_out_samples() -> None:
         c.model_dump() for c in tuned.controllers
     ]
     assert verdict.report.reference_controller == "PID"
+
+
+def test_rule_space_tunes_one_set_of_multipliers_for_every_airframe(tmp_path: Path) -> None:
+    """``space: rule``: the search starts at the file's multipliers (1 where the file gives
+    none), improves the slowed PID, stays within the bounds, and the tuned file gives each
+    airframe its own derived bandwidths times the one tuned multiplier."""
+    src = DATA / "tune-rule.yaml"
+    rec = tune_scenario(src, out_dir=tmp_path, executor="serial").record
+    pid, adrc = rec["controllers"]["PID"], rec["controllers"]["ADRC"]
+    start = pid["history"][0]["values"]
+    assert start["rule_scale.bandwidth.position"] == pytest.approx(0.25)
+    assert start["rule_scale.bandwidth.attitude"] == pytest.approx(1.0)
+    assert {p["path"] for p in adrc["parameters"]} == {
+        f"rule_scale.{part}.{g}"
+        for part in ("bandwidth", "observer")
+        for g in ("position", "attitude", "yaw")
+    }
+    assert pid["best_cost"] < 0.7 * pid["start_cost"]  # the quarter-speed position loop
+    for c in (pid, adrc):
+        for p in c["parameters"]:
+            vals = [h["values"][p["path"]] for h in c["history"]]
+            assert p["lo"] <= min(vals) and max(vals) <= p["hi"], p["path"]
+    tuned = load_scenario(tmp_path / "tune-rule-tuned.yaml")
+    spec = tuned.controllers[0]
+    assert spec.gains is None and spec.rule_scale is not None
+    m = spec.rule_scale.factors()["bandwidth"]
+    best = {p["path"]: p["best"] for p in pid["parameters"]}
+    assert m["position"] == best["rule_scale.bandwidth.position"]
+    widths = []
+    for i in range(len(tuned.cases)):
+        af = tuned.case(i).airframe.build(extra=tuned.nominal.overrides)
+        rule = spec.model_copy(update={"rule_scale": None}).config(af)
+        got = spec.config(af)
+        for ch, grp in (("x", "position"), ("phi", "attitude"), ("psi", "yaw")):
+            assert got.gains[ch].kd == pytest.approx(m[grp] * rule.gains[ch].kd, rel=1e-12)
+        widths.append(got.gains["phi"].kd)
+    assert widths[0] != pytest.approx(widths[1], rel=0.05)  # each airframe its own rule

@@ -12,7 +12,8 @@ each law knows or estimates (derivations in docs/theory.md):
 - SMC-MFC   u = (-Fbar - F_hat_delta + y_r'' + PID + K_s sat(s / Phi)) / beta
             with s = e' + K_D e + K_P int e + K_I int int e, so that s' = F_tilde - K_s sat(s/Phi)
 - ADRC      u = (-z3 + y_r'' + K_P e + K_I int e + K_D e') / beta, z3 the total disturbance
-            from the reduced-order linear ESO on the measured rate (the same y, y' as the others)
+            from the reduced-order linear ESO on the measured rate (the same y, y' as the others),
+            its b0 u term (b0 = beta) fed the same input as the MFC estimates (below)
 
 (R-MFC's beta_delta cancels: u = (ubar + beta_delta u_delta)/beta with ubar = -Fbar and
 u_delta = (...)/beta_delta gives the expression above.)
@@ -22,7 +23,9 @@ beta u(t - dt) [- Fbar(t - dt)] (alpha for iPID), with y'' from the selected est
 of that estimate is, by default, the input delivered through the nominal motor lag
 (:func:`delivered_inputs`), not the command: the acceleration measured over the last interval
 responds to the lagged input, and the difference would enter F_hat and be fed back within one
-sample (docs/tuning.md, "The input of the model-free estimate").
+sample (docs/tuning.md, "The input of the model-free estimate"). ADRC's observer predicts
+y'_k = y'_{k-1} + T (z3 + beta u) with the same u (``observer.input``, default delivered): with
+the command, the lag u_c - u_d would enter its disturbance estimate as -beta (u_c - u_d).
 """
 
 from __future__ import annotations
@@ -85,7 +88,8 @@ def delivered_inputs(cs, ob, u_prev, first_channel):
     a_k = p a_{k-1} + (1 - p) u, p = exp(-T / tau_m), and the mean over the interval, which is
     what the first difference (y'_k - y'_{k-1}) / T of the rate measures,
     u + (a_{k-1} - u) c, c = (tau_m / T)(1 - p). ob[O_LAG_P] = p, ob[O_LAG_C] = c; p = c = 0
-    gives the command itself (``estimator.input: commanded``, and every non-MFC law)."""
+    gives the command itself (``estimator.input: commanded`` of the MFC laws, ``observer.input:
+    commanded`` of ADRC, and the laws whose estimator subtracts no input: control.config)."""
     p = ob[O_LAG_P]
     c = ob[O_LAG_C]
     for ch in range(first_channel, 6):

@@ -29,8 +29,13 @@ EstimatorInput = Literal["delivered", "commanded"]
 
 #: the laws whose estimate of F subtracts the input that acted (eqs. 24, 31)
 MFC_KINDS = ("ipid", "rmfc", "smc_mfc")
+#: the laws whose estimator subtracts an input: the MFC estimate of F (eqs. 24, 31) and ADRC's
+#: extended state observer (its b0 u term, Gao 2003); the same choice ``estimator_input``
+#: applies to all of them (docs/tuning.md, "The input of the model-free estimate")
+INPUT_KINDS = (*MFC_KINDS, "adrc")
 
 __all__ = [
+    "INPUT_KINDS",
     "MFC_KINDS",
     "ChannelGains",
     "ControllerConfig",
@@ -40,6 +45,7 @@ __all__ = [
     "eso_matrices",
     "hover_alpha",
     "pack_controller",
+    "sees_delivered_input",
 ]
 
 
@@ -80,9 +86,10 @@ class ControllerConfig:
     ``gains`` maps channel name (x, y, z, phi, theta, psi) to :class:`ChannelGains`.
     ``differentiator`` selects the estimate of y'' of the MFC family; ``filter_tau_s`` is the
     low-pass time constant of the finite difference; ``window`` the algebraic window in samples;
-    ``estimator_input`` the input the MFC estimate of F subtracts: ``delivered`` (the held command
-    through the nominal first-order motor lag, control.channel.delivered_inputs) or
-    ``commanded`` (the held command itself, eq. 24 read literally).
+    ``estimator_input`` the input the MFC estimate of F and ADRC's observer subtract
+    (:data:`INPUT_KINDS`): ``delivered`` (the held command through the nominal first-order motor
+    lag, control.channel.delivered_inputs) or ``commanded`` (the held command itself, eq. 24 read
+    literally; ADRC's b0 u with u the command, as in Gao 2003).
     """
 
     name: str
@@ -226,12 +233,21 @@ def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
     return np.stack([wy, wv])
 
 
+def sees_delivered_input(cfg: ControllerConfig) -> bool:
+    """Whether the law's estimator subtracts the delivered input (the nominal motor's output,
+    control.channel.delivered_inputs) rather than the command: the MFC estimate of F and ADRC's
+    observer (:data:`INPUT_KINDS`) with ``estimator_input: delivered``. The kernel (through
+    :func:`delivered_lag`) and the loop margins (control.margins.law_model) both ask this."""
+    return cfg.kind in INPUT_KINDS and cfg.estimator_input == "delivered"
+
+
 def delivered_lag(cfg: ControllerConfig, motor_tau_s: float, dtc: float) -> tuple[float, float]:
     """(p, c) of the nominal motor over one controller period dtc [s] for the input of the MFC
-    estimate (control.channel.delivered_inputs): p = exp(-dtc / tau_m), c = (tau_m / dtc)(1 - p);
-    (0, 0), the command itself, for ``estimator_input: commanded``, a lag-free motor and the
-    laws outside the MFC family."""
-    if cfg.kind not in MFC_KINDS or cfg.estimator_input == "commanded" or motor_tau_s <= 0:
+    estimate and of ADRC's observer (control.channel.delivered_inputs): p = exp(-dtc / tau_m),
+    c = (tau_m / dtc)(1 - p); (0, 0), the command itself, for ``estimator_input: commanded``, a
+    lag-free motor and the laws whose estimator subtracts no input
+    (:func:`sees_delivered_input`)."""
+    if not sees_delivered_input(cfg) or motor_tau_s <= 0:
         return 0.0, 0.0
     p = math.exp(-dtc / motor_tau_s)
     return p, motor_tau_s / dtc * (1.0 - p)

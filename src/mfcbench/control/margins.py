@@ -12,9 +12,9 @@ discrete time at the controller period T, exactly as the closed-loop kernel runs
   estimator (first difference of the measured rate plus first-order filter, the Fliess-Join
   window as the FIR filters of ``algebraic_weights``, the oracle, or ADRC's reduced-order ESO on
   the measured rate) and the input the estimator believes acted (for z, phi, theta, psi its own
-  previous output, through the nominal motor lag for the MFC family with ``estimator_input:
-  delivered``, as control.channel.delivered_inputs; eq. 20 at the measured attitude, trapezoid
-  over the sample, for x, y);
+  previous output, through the nominal motor lag for the MFC family and ADRC's observer with
+  ``estimator_input: delivered``, as control.channel.delivered_inputs; eq. 20 at the measured
+  attitude, trapezoid over the sample, for x, y);
 - the position loop (x, y) contains the closed attitude loop: the command filter of phi_r,
   theta_r (critically damped, w_f = 1 / tau_ref, semi-implicit Euler as in the kernel), the
   attitude law and its plant, and x'' = g theta.
@@ -425,8 +425,9 @@ def law_model(
 ) -> LawModel:
     """The linearised law of one channel of ``cfg`` (K_s / Phi inside the boundary layer);
     motor_tau_s [s]: the nominal motor of the estimator's delivered input (channels z, phi,
-    theta, psi of the MFC family with ``estimator_input: delivered``; control.config)."""
-    from .config import MFC_KINDS, algebraic_weights
+    theta, psi of the MFC family and ADRC with ``estimator_input: delivered``;
+    control.config.sees_delivered_input)."""
+    from .config import algebraic_weights, sees_delivered_input
 
     g = cfg.gains[channel]
     weights = None
@@ -445,11 +446,7 @@ def law_model(
         filter_tau_s=cfg.filter_tau_s,
         weights=weights,
         input_tau_s=(
-            motor_tau_s
-            if cfg.kind in MFC_KINDS
-            and cfg.estimator_input == "delivered"
-            and channel not in ("x", "y")
-            else 0.0
+            motor_tau_s if sees_delivered_input(cfg) and channel not in ("x", "y") else 0.0
         ),
     )
 
@@ -465,7 +462,8 @@ def loop_margin(
     model_tau_s: float | None = None,
 ) -> LoopMargin:
     """Margins of the loop of ``channel`` (x and y contain their attitude loop); model_tau_s:
-    the nominal motor time constant of the MFC estimators' delivered input (None: the plant's
+    the nominal motor time constant of the delivered input of the MFC estimators and ADRC's
+    observer (None: the plant's
     tau_motor_s, as the kernel takes it from the nominal airframe)."""
     ratios = alpha_ratios or {}
     tau_m = tau_motor_s if model_tau_s is None else model_tau_s

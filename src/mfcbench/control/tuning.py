@@ -46,6 +46,7 @@ __all__ = [
     "derive",
     "derived_filter_tau",
     "fill_rules",
+    "scale_rule",
 ]
 
 DESIGN_PHASE_MARGIN_DEG = 35.0
@@ -177,6 +178,42 @@ def fill_rules(
             g = replace(g, observer_bandwidth=min(OBSERVER_RATIO * w, 0.9 * math.pi / cfg.dt_s))
         gains[ch] = g
     return replace(cfg, gains=gains)
+
+
+def scale_rule(
+    cfg: ControllerConfig,
+    airframe: Airframe,
+    factors: dict[str, dict[str, float]],
+    *,
+    sliding: bool = True,
+    observer: bool = True,
+) -> ControllerConfig:
+    """``cfg`` (gains from the rule, :func:`derive` / :func:`fill_rules`) with the rule's values
+    multiplied per group: ``factors["bandwidth"][group]`` multiplies w = K_D / 3 (gains rebuilt
+    by the triple pole, eq. 28); the sliding and observer parameters left to the rule
+    (``sliding``, ``observer``) are then the rule's at the scaled w (K_s from the authority,
+    Phi = PHI_FACTOR K_s / w, w_o = OBSERVER_RATIO w) times ``factors["ks"]``,
+    ``["boundary_layer"]``, ``["observer"]`` (w_o kept below 0.9 pi / T as the rule does).
+    Missing groups or parts keep factor 1. One set of factors gives every airframe its own
+    derived values, scaled alike (``rule_scale:`` of a controller, ``tuning.space: rule``)."""
+    auth = authority(airframe, cfg.tilt_max_rad, cfg.thrust_min_ratio, cfg.thrust_max_ratio)
+    bw = factors.get("bandwidth")
+    if bw is not None:
+        widths = {grp: cfg.gains[ch].kd / 3.0 * bw[grp] for grp, ch in _GROUP_CHANNEL.items()}
+        cfg = fill_rules(cfg, auth, widths, sliding=sliding, observer=observer)
+    gains = dict(cfg.gains)
+    cap = 0.9 * math.pi / cfg.dt_s
+    for ch, g in gains.items():
+        grp = GROUP_OF[ch]
+        ks = g.ks * factors.get("ks", {}).get(grp, 1.0)
+        phi = g.phi * factors.get("boundary_layer", {}).get(grp, 1.0)
+        w_o = min(g.observer_bandwidth * factors.get("observer", {}).get(grp, 1.0), cap)
+        gains[ch] = replace(g, ks=ks, phi=phi, observer_bandwidth=w_o)
+    return replace(cfg, gains=gains)
+
+
+#: the channel whose value stands for its group (the rule gives one value per group)
+_GROUP_CHANNEL = {"position": "x", "attitude": "phi", "yaw": "psi"}
 
 
 def _largest(ok, lo: float, hi: float, iters: int = 12) -> float | None:

@@ -62,7 +62,15 @@ from ..run.executors import BatchOutput, ExecutorName, run_batches
 from ..run.results import atomic_write, write_json
 from ..scenario import flat_text, load_scenario_sources, loads_scenario, plan_tasks, sources_hash
 from ..scenario.models import ControllerSpec, Scenario, TuningSpec
-from .space import Parameter, SpaceError, apply, plugin_space, search_space, with_derived
+from .space import (
+    Parameter,
+    SpaceError,
+    apply,
+    plugin_space,
+    search_space,
+    with_derived,
+    with_rule_scale,
+)
 
 __all__ = ["TuneError", "TuneResult", "aggregate", "tune_scenario"]
 
@@ -348,7 +356,9 @@ def _complete_entries(
     """The controllers' entries with what each one leaves out derived (control.tuning) on the
     nominal airframe of the first training case, as the loop check and the runs derive it, so
     that derived gains, sliding terms, observers and filters are tuned like given ones
-    (tune.space.with_derived). Returns the entries, the parts filled in per controller, and
+    (tune.space.with_derived); with ``tuning.space: rule`` the parts left to the rule become
+    multipliers of the rule instead (tune.space.with_rule_scale), the same for every airframe.
+    Returns the entries, the parts filled in per controller, and
     the plug-in controllers left out of the search with the reason."""
     names = [c.name for c in scenario.cases]
     first = spec.train.cases[0] if spec.train.cases else names[0]
@@ -369,7 +379,8 @@ def _complete_entries(
             else:
                 entry["params"] = _plugin_params(plugin, entry.get("params", {}))
         else:
-            entry, filled = with_derived(entry, c.config(nominal))
+            complete = with_rule_scale if spec.space == "rule" else with_derived
+            entry, filled = complete(entry, c.config(nominal))
             if filled:
                 derived[c.name] = filled
         entries.append(entry)

@@ -8,6 +8,8 @@ tunable parameters, each named by its path in the entry:
   ``.kd`` for explicit gains;
 - ``sliding.ks.<key>`` and ``sliding.boundary_layer.<key>`` (SMC, SMC-MFC);
 - ``observer.bandwidth_rad_s.<key>`` (ADRC), capped below the Nyquist rate pi / dt_s;
+- ``rule_scale.<bandwidth, observer, ks, boundary_layer>.<group>``: multipliers of the
+  derived-gains rule (``tuning.space: rule``, :func:`with_rule_scale`);
 - ``estimator.window`` (algebraic estimator, odd) or ``estimator.filter_tau_s`` (first
   difference) for the model-free kinds; ``alpha.<channel>`` (iPID's constant alpha of
   eq. (23)) for each channel the entry gives, within a factor RELATIVE_SPAN of its value.
@@ -44,7 +46,15 @@ import numpy as np
 
 from ..scenario.models.tuning import DEFAULT_BOUNDS, RELATIVE_SPAN
 
-__all__ = ["Parameter", "SpaceError", "apply", "plugin_space", "search_space", "with_derived"]
+__all__ = [
+    "Parameter",
+    "SpaceError",
+    "apply",
+    "plugin_space",
+    "search_space",
+    "with_derived",
+    "with_rule_scale",
+]
 
 #: the gain groups of a controller entry and the channel whose derived value each one takes
 #: (the rule gives one value per group: control.tuning.fill_rules)
@@ -119,6 +129,16 @@ def _bounds(
     return start / RELATIVE_SPAN, start * RELATIVE_SPAN  # explicit gains
 
 
+def _fill_filter(out: dict[str, Any], config: Any, filled: list[str]) -> None:
+    """Write the finite-difference filter the rule derives (config.filter_tau_s) into ``out``
+    when the entry leaves it out."""
+    est = out.get("estimator")
+    if isinstance(est, dict) and est.get("kind") == "finite_difference":
+        if est.get("filter_tau_s") is None:
+            est["filter_tau_s"] = float(config.filter_tau_s)
+            filled.append("estimator.filter_tau_s")
+
+
 def with_derived(entry: Mapping[str, Any], config: Any) -> tuple[dict[str, Any], list[str]]:
     """A copy of ``entry`` (a built-in controller's entry) with what it leaves out written in
     from ``config``, the controller's ControllerConfig with the derived values
@@ -143,14 +163,40 @@ def with_derived(entry: Mapping[str, Any], config: Any) -> tuple[dict[str, Any],
     if kind in ("smc", "smc_mfc") and out.get("sliding") is None:
         out["sliding"] = {"ks": per_group("ks"), "boundary_layer": per_group("phi")}
         filled.append("sliding")
-    if kind == "adrc" and out.get("observer") is None:
-        out["observer"] = {"bandwidth_rad_s": per_group("observer_bandwidth")}
+    if kind == "adrc" and (out.get("observer") or {}).get("bandwidth_rad_s") is None:
+        out["observer"] = {
+            **(out.get("observer") or {}),
+            "bandwidth_rad_s": per_group("observer_bandwidth"),
+        }
         filled.append("observer")
-    est = out.get("estimator")
-    if isinstance(est, dict) and est.get("kind") == "finite_difference":
-        if est.get("filter_tau_s") is None:
-            est["filter_tau_s"] = float(config.filter_tau_s)
-            filled.append("estimator.filter_tau_s")
+    _fill_filter(out, config, filled)
+    return out, filled
+
+
+def with_rule_scale(entry: Mapping[str, Any], config: Any) -> tuple[dict[str, Any], list[str]]:
+    """A copy of ``entry`` whose parts left to the derived-gains rule are searched as
+    multipliers of the rule (``tuning.space: rule``, control.tuning.scale_rule): ``rule_scale``
+    gets a factor per group (1 unless the file gives one) for the derived bandwidths (gains left
+    out), the observer (ADRC) and K_s, Phi (SMC kinds); every airframe of the study then keeps
+    its own derived values, scaled alike. The finite-difference filter, when left out, is
+    written in from ``config`` as :func:`with_derived` does. Returns the entry and the names of
+    the parts turned into multipliers."""
+    out = copy.deepcopy(dict(entry))
+    kind = out.get("kind")
+    scale = dict(out.get("rule_scale") or {})
+    parts: list[str] = []
+    if out.get("gains") is None:
+        parts.append("bandwidth")
+    if kind in ("smc", "smc_mfc") and out.get("sliding") is None:
+        parts += ["ks", "boundary_layer"]
+    if kind == "adrc" and (out.get("observer") or {}).get("bandwidth_rad_s") is None:
+        parts.append("observer")
+    for part in parts:
+        scale[part] = {grp: float((scale.get(part) or {}).get(grp, 1.0)) for grp in _GROUP_CHANNEL}
+    if scale:
+        out["rule_scale"] = scale
+    filled = [f"rule_scale.{p}" for p in parts]
+    _fill_filter(out, config, filled)
     return out, filled
 
 
@@ -158,7 +204,7 @@ def search_space(
     entry: Mapping[str, Any], overrides: Mapping[str, Sequence[float]] | None = None
 ) -> list[Parameter]:
     """Every tunable parameter of one controller entry (see the module docstring), in a fixed
-    order: gains, sliding, observer, estimator, alpha."""
+    order: gains, sliding, observer, rule multipliers, estimator, alpha."""
     overrides = overrides or {}
     paths: list[str] = []
     for key, g in entry.get("gains", {}).items():
@@ -171,6 +217,9 @@ def search_space(
             paths.append(f"sliding.{part}.{key}")
     for key in entry.get("observer", {}).get("bandwidth_rad_s", {}):
         paths.append(f"observer.bandwidth_rad_s.{key}")
+    for part in ("bandwidth", "observer", "ks", "boundary_layer"):
+        for key in (entry.get("rule_scale") or {}).get(part) or {}:
+            paths.append(f"rule_scale.{part}.{key}")
     est = entry.get("estimator", {})
     if est.get("kind") == "algebraic":
         paths.append("estimator.window")

@@ -161,21 +161,37 @@ class SlidingSpec(_Model):
     )
 
 
-class ObserverSpec(_Model):
-    """Linear extended state observer (ADRC), poles at -omega_o."""
+#: the input an estimator subtracts (the MFC estimate of F, ADRC's observer): the same choice
+InputChoice = Literal["delivered", "commanded"]
+_INPUT_DOC = (
+    "'delivered', the held command through the nominal airframe's first-order motor lag (exact "
+    "zero-order-hold solution over the controller period; the same nominal motor time constant "
+    "[s] every law's derived gains use), or 'commanded', the held command itself (docs/tuning.md)"
+)
 
-    bandwidth_rad_s: ChannelValues = Field(description="observer bandwidth omega_o [rad/s]")
+
+class ObserverSpec(_Model):
+    """Linear extended state observer (ADRC), poles at -omega_o, and the input of its b0 u term
+    (the same choice as the MFC estimators' ``estimator.input``)."""
+
+    bandwidth_rad_s: ChannelValues | None = Field(
+        default=None,
+        description="observer bandwidth omega_o [rad/s]; default: 6 x each channel's bandwidth "
+        "(docs/tuning.md)",
+    )
+    input: InputChoice = Field(
+        default="delivered",
+        description="input u of the observer's prediction y'_k = y'_{k-1} + T (z3 + b0 u): "
+        + _INPUT_DOC,
+    )
 
 
 class _EstimatorBase(_Model):
     """What every estimator of F (model-free kinds) shares: the input it subtracts."""
 
-    input: Literal["delivered", "commanded"] = Field(
+    input: InputChoice = Field(
         default="delivered",
-        description="input u of F_hat = y'' - beta u (eqs. 24, 31): 'delivered', the held "
-        "command through the nominal airframe's first-order motor lag (exact zero-order-hold "
-        "solution over the controller period; the same nominal motor time constant [s] every "
-        "law's derived gains use), or 'commanded', the held command itself (docs/tuning.md)",
+        description="input u of F_hat = y'' - beta u (eqs. 24, 31): " + _INPUT_DOC,
     )
 
 
@@ -239,6 +255,44 @@ class LimitsSpec(_Model):
         return self
 
 
+class GroupScale(_Model):
+    """One multiplier per channel group (position: x, y, z; attitude: phi, theta; yaw: psi)."""
+
+    position: Pos = Field(default=1.0, description="x, y, z [-]")
+    attitude: Pos = Field(default=1.0, description="phi, theta [-]")
+    yaw: Pos = Field(default=1.0, description="psi [-]")
+
+
+class RuleScaleSpec(_Model):
+    """Multipliers of the derived-gains rule (control.tuning.scale_rule, docs/tuning.md): the
+    rule derives each airframe's values, then the bandwidths w are multiplied by ``bandwidth``,
+    the rule's sliding and observer parameters are taken at the scaled w and multiplied by
+    ``ks``, ``boundary_layer``, ``observer``. One set of multipliers therefore carries across
+    airframes whose motor lags, masses and inertias differ (what ``mfcbench tune`` with
+    ``tuning.space: rule`` searches). Only for the parts the entry leaves to the rule."""
+
+    bandwidth: GroupScale | None = Field(
+        default=None, description="multiplies the derived bandwidths (gains left out)"
+    )
+    observer: GroupScale | None = Field(
+        default=None, description="multiplies w_o = 6 w (adrc, observer bandwidths left out)"
+    )
+    ks: GroupScale | None = Field(
+        default=None, description="multiplies the derived K_s (smc, smc_mfc, sliding left out)"
+    )
+    boundary_layer: GroupScale | None = Field(
+        default=None, description="multiplies the derived Phi (smc, smc_mfc, sliding left out)"
+    )
+
+    def factors(self) -> dict[str, dict[str, float]]:
+        """part -> group -> multiplier, for the parts given."""
+        return {
+            part: value.model_dump()
+            for part in ("bandwidth", "observer", "ks", "boundary_layer")
+            if (value := getattr(self, part)) is not None
+        }
+
+
 _CONTROLLER_WHO = r"^controller .*? \((\w+)\)(?:, channel (\w+))?: (.*)$"
 
 
@@ -259,6 +313,11 @@ class _ControllerBase(_Model):
     )
     ref_filter_tau_s: NonNeg = Field(
         default=0.02, description="low-pass time constant of the phi_r, theta_r derivatives [s]"
+    )
+    rule_scale: RuleScaleSpec | None = Field(
+        default=None,
+        description="multipliers of the derived-gains rule, per group (docs/tuning.md); only "
+        "for the parts left to the rule",
     )
 
     def _extras(self) -> dict[str, Any]:
@@ -299,14 +358,14 @@ class _ControllerBase(_Model):
             return cfg
         parts = self._derived_parts()
         if self.gains is None:
-            return tuning.derive(
-                cfg, airframe, sliding=parts["sliding"], observer=parts["observer"]
-            )
-        if any(parts.values()):
+            cfg = tuning.derive(cfg, airframe, sliding=parts["sliding"], observer=parts["observer"])
+        elif any(parts.values()):
             auth = tuning.authority(
                 airframe, cfg.tilt_max_rad, cfg.thrust_min_ratio, cfg.thrust_max_ratio
             )
             cfg = tuning.fill_rules(cfg, auth, None, **parts)
+        if self.rule_scale is not None:
+            cfg = tuning.scale_rule(cfg, airframe, self.rule_scale.factors(), **parts)
         return cfg
 
     def is_complete(self) -> bool:
@@ -316,9 +375,37 @@ class _ControllerBase(_Model):
     def _rule_checks(self) -> list[tuple[Loc, str]]:
         return []
 
+    def _scale_checks(self) -> list[tuple[Loc, str]]:
+        """A multiplier of the rule only for a part this entry leaves to the rule."""
+        if self.rule_scale is None:
+            return []
+        parts = self._derived_parts()
+        sliding = self.kind in ("smc", "smc_mfc")
+        allowed = {
+            "bandwidth": (self.gains is None, "gains are given (scale only derived bandwidths)"),
+            "observer": (
+                self.kind == "adrc" and parts["observer"],
+                "only for adrc with the observer bandwidths left to the rule",
+            ),
+            "ks": (
+                sliding and parts["sliding"],
+                "only for smc, smc_mfc with sliding left to the rule",
+            ),
+            "boundary_layer": (
+                sliding and parts["sliding"],
+                "only for smc, smc_mfc with sliding left to the rule",
+            ),
+        }
+        return [
+            (("rule_scale", part), reason)
+            for part in self.rule_scale.factors()
+            if not allowed[part][0]
+            for reason in (allowed[part][1],)
+        ]
+
     @model_validator(mode="after")
     def _check(self) -> Any:
-        problems = self._rule_checks()
+        problems = self._rule_checks() + self._scale_checks()
         if problems:
             raise RuleError(problems)
         if not self.is_complete():
@@ -443,20 +530,27 @@ class AdrcController(_ControllerBase):
     kind: Literal["adrc"]
     observer: ObserverSpec | None = Field(
         default=None,
-        description="extended state observer (adrc); default: 6 x each channel's bandwidth",
+        description="extended state observer (adrc): bandwidths (default: 6 x each channel's "
+        "bandwidth) and input (default: delivered)",
     )
 
+    def _estimator(self, airframe: Airframe | None = None) -> dict[str, Any]:
+        return {"estimator_input": "delivered" if self.observer is None else self.observer.input}
+
     def _derived_parts(self) -> dict[str, bool]:
-        return {"sliding": False, "observer": self.observer is None}
+        return {
+            "sliding": False,
+            "observer": self.observer is None or self.observer.bandwidth_rad_s is None,
+        }
 
     def _extras(self) -> dict[str, Any]:
-        if self.observer is None:
+        if self.observer is None or self.observer.bandwidth_rad_s is None:
             return {}
         w = self.observer.bandwidth_rad_s.resolve()
         return {ch: {"observer_bandwidth": w[ch][0]} for ch in CL.CHANNEL_NAMES}
 
     def _rule_checks(self) -> list[tuple[Loc, str]]:
-        if self.observer is None:
+        if self.observer is None or self.observer.bandwidth_rad_s is None:
             return []
         nyquist = math.pi / self.dt_s
         out: list[tuple[Loc, str]] = []

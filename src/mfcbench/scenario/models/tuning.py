@@ -45,7 +45,17 @@ DEFAULT_BOUNDS: dict[str, tuple[float, float]] = {
     ),
     "estimator.window": (3.0, 41.0),
     "estimator.filter_tau_s": (0.0005, 0.1),
+    # multipliers of the derived-gains rule (``space: rule``), per group: a factor 4 each way
+    # for the bandwidths (the loop check refuses what breaks the margins; a wider range above
+    # only adds refused candidates, below only loops slower than the slowest sensible one)
+    **{f"rule_scale.bandwidth.{g}": (0.25, 4.0) for g in _GROUPS},
+    **{f"rule_scale.observer.{g}": (0.1, 5.0) for g in _GROUPS},
+    **{f"rule_scale.ks.{g}": (0.02, 20.0) for g in _GROUPS},
+    **{f"rule_scale.boundary_layer.{g}": (0.02, 20.0) for g in _GROUPS},
 }
+#: what ``space`` may be: ``absolute`` (the values themselves) or ``rule`` (multipliers of
+#: the derived-gains rule, shared by every airframe of the study)
+SPACES = ("absolute", "rule")
 #: explicit gains kp, ki, kd: searched within [value / RELATIVE_SPAN, value x RELATIVE_SPAN]
 RELATIVE_SPAN = 10.0
 
@@ -82,7 +92,8 @@ UNKNOWN_BOUND = (
     "unknown parameter (known: gains.<group or channel>.bandwidth_rad_s, "
     "gains.<key>.kp|ki|kd, sliding.ks.<key>, sliding.boundary_layer.<key>, "
     "observer.bandwidth_rad_s.<key>, estimator.window, "
-    "estimator.filter_tau_s, alpha.<channel>)"
+    "estimator.filter_tau_s, alpha.<channel>, "
+    "rule_scale.<bandwidth|observer|ks|boundary_layer>.<group>)"
 )
 
 
@@ -168,10 +179,20 @@ class TuningSpec(_Model):
     controllers: list[str] | None = Field(
         default=None, description="controllers tuned (default: every one)"
     )
+    space: str = Field(
+        default="absolute",
+        description="what is searched for the parts a controller leaves to the derived-gains "
+        "rule: 'absolute', their values on the first training case's airframe; 'rule', "
+        "per-group multipliers of the rule (rule_scale: bandwidths, observer, K_s, Phi), one "
+        "set for every airframe of the study, each airframe keeping its own derived values "
+        "scaled alike (docs/tuning.md)",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> TuningSpec:
         problems: list[tuple[Loc, str]] = []
+        if self.space not in SPACES:
+            problems.append((("space",), f"must be absolute or rule (got {self.space!r})"))
         if self.budget < 2 * self.population:
             problems.append(
                 (
