@@ -140,6 +140,9 @@ controllers:
     yaw:
       bandwidth_rad_s: 1.6784079939845074
   observer:
+    # tuned with the observer's commanded input (before the choice existed): kept until ADRC
+    # is re-tuned with the default delivered input
+    input: commanded
     bandwidth_rad_s:
       position: 29.467596970207484
       attitude: 36.343900061194766

@@ -140,6 +140,9 @@ controllers:
     yaw:
       bandwidth_rad_s: 1.387227955841031
   observer:
+    # tuned with the observer's commanded input (before the choice existed): kept until ADRC
+    # is re-tuned with the default delivered input
+    input: commanded
     bandwidth_rad_s:
       position: 32.687400598842416
       attitude: 10.175134585970676
