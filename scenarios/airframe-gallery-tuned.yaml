@@ -32,9 +32,9 @@ controllers:
   ref_filter_tau_s: 0.02
   rule_scale:
     bandwidth:
-      position: 1.9981363092753035
-      attitude: 0.7420767120379748
-      yaw: 1.8374458771979745
+      position: 2.486551112720951
+      attitude: 0.9247994571537063
+      yaw: 0.9133265480403798
 - kind: ipid
   name: iPID
   dt_s: 0.005
@@ -46,13 +46,13 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 5
+    window: 11
   alpha: {}
   rule_scale:
     bandwidth:
-      position: 1.7677131408133597
-      attitude: 0.35773593739763704
-      yaw: 0.36596087197122623
+      position: 3.699465754505862
+      attitude: 1.2544078500999474
+      yaw: 0.4382275150641164
 - kind: rmfc
   name: R-MFC
   dt_s: 0.005
@@ -64,12 +64,12 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 5
+    window: 11
   rule_scale:
     bandwidth:
-      position: 1.4839550278714673
-      attitude: 0.4480604676805338
-      yaw: 0.9249999188711586
+      position: 3.699465754505862
+      attitude: 1.2544078500999474
+      yaw: 0.4382275150641164
 - kind: smc
   name: SMC
   dt_s: 0.005
@@ -80,17 +80,17 @@ controllers:
   ref_filter_tau_s: 0.02
   rule_scale:
     bandwidth:
-      position: 1.9961479892572405
-      attitude: 0.6085832596758375
-      yaw: 1.3052394189476397
+      position: 2.6437511899019484
+      attitude: 0.3870177976141065
+      yaw: 0.3752074826026424
     ks:
-      position: 4.154485814110868
-      attitude: 0.025078321238800685
-      yaw: 16.823785678604914
+      position: 1.1205814411980817
+      attitude: 4.853173349922668
+      yaw: 0.08801846197694853
     boundary_layer:
-      position: 3.728708172252246
-      attitude: 0.04679394691905328
-      yaw: 1.7728043997127005
+      position: 0.7885653169926861
+      attitude: 0.11986041476827188
+      yaw: 1.0040570775174107
 - kind: smc_mfc
   name: SMC-MFC
   dt_s: 0.005
@@ -102,20 +102,20 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 13
+    window: 9
   rule_scale:
     bandwidth:
-      position: 1.58133669832343
-      attitude: 0.4676823195808687
-      yaw: 0.7539010039550289
+      position: 3.2793443887422478
+      attitude: 0.6417174436733252
+      yaw: 1.6825788069903127
     ks:
-      position: 9.884080279426362
-      attitude: 0.08444148672991586
-      yaw: 0.02029360683272833
+      position: 0.10288282226651586
+      attitude: 0.59206197096161
+      yaw: 0.24833149708726848
     boundary_layer:
-      position: 0.8386878125529302
-      attitude: 0.041596091948173854
-      yaw: 0.5307848521321913
+      position: 0.7698163126017382
+      attitude: 0.0551092574631624
+      yaw: 1.4605839273704821
 - kind: adrc
   name: ADRC
   dt_s: 0.005
@@ -126,11 +126,11 @@ controllers:
   ref_filter_tau_s: 0.02
   rule_scale:
     bandwidth:
-      position: 1.771812882639728
-      attitude: 0.4709882359530511
-      yaw: 0.49314433197399354
+      position: 3.899349725917845
+      attitude: 1.1879763379143733
+      yaw: 2.7145828952201585
     observer:
-      position: 4.9262020837381755
-      attitude: 4.674222899544817
-      yaw: 1.539073229511463
+      position: 1.7101316048194914
+      attitude: 0.3289997947818713
+      yaw: 0.9797821798359632
 tuning: null
