@@ -192,6 +192,9 @@ controllers:
     yaw:
       bandwidth_rad_s: 4.693967786309399
   observer:
+    # tuned with the observer's commanded input (before the choice existed): kept until ADRC
+    # is re-tuned with the default delivered input
+    input: commanded
     bandwidth_rad_s:
       position: 6.953248536874486
       attitude: 36.343900061194766
