@@ -307,3 +307,8 @@ def test_rule_space_tunes_one_set_of_multipliers_for_every_airframe(tmp_path: Pa
             assert got.gains[ch].kd == pytest.approx(m[grp] * rule.gains[ch].kd, rel=1e-12)
         widths.append(got.gains["phi"].kd)
     assert widths[0] != pytest.approx(widths[1], rel=0.05)  # each airframe its own rule
+    # the space is a setting of the search: --only on the absolute space is refused
+    other = tmp_path / "tune-rule.yaml"
+    other.write_text(src.read_text().replace("space: rule", "space: absolute"))
+    with pytest.raises(ValueError, match=r"other settings \(space differ"):
+        tune_scenario(other, out_dir=tmp_path, executor="serial", only=["ADRC"])

@@ -418,7 +418,9 @@ def _space(entry: dict[str, Any], spec: TuningSpec) -> list[Parameter]:
 
 #: the settings a controller's search depends on besides its own entry (an update with
 #: ``only`` must find them unchanged in the record)
-_SEARCH_SETTINGS = ("objective", "budget", "population", "train", "seed", "bounds")
+_SEARCH_SETTINGS = ("objective", "budget", "population", "train", "seed", "bounds", "space")
+#: the value of a setting in a record written before the setting existed
+_SETTING_DEFAULTS = {"space": "absolute"}
 
 
 def _previous(
@@ -440,7 +442,7 @@ def _previous(
     except (ValueError, KeyError, TypeError) as exc:
         raise TuneError(f"{record_path}: not a tuning record and tuned file ({exc})") from None
     now = spec.model_dump(mode="json")
-    changed = [k for k in _SEARCH_SETTINGS if settings.get(k) != now[k]]
+    changed = [k for k in _SEARCH_SETTINGS if settings.get(k, _SETTING_DEFAULTS.get(k)) != now[k]]
     if changed:
         raise TuneError(
             f"{record_path}: tuned with other settings ({', '.join(changed)} differ from the "
