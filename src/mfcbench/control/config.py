@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -202,6 +203,13 @@ def hover_alpha(
 
 
 def algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
+    """(2, window) weights of the Fliess-Join estimate (:func:`_algebraic_weights`, memoised:
+    the same window and period come back for every controller and margin check), a copy."""
+    return _algebraic_weights(int(window), float(dt)).copy()
+
+
+@lru_cache(maxsize=64)
+def _algebraic_weights(window: int, dt: float) -> NDArray[np.float64]:
     """(2, window) weights of the Fliess-Join estimate over T = (window - 1) dt, oldest first.
 
     The estimate of y'' = F + v (model-notes) is integrated by parts once, with K1 = s (T - s)

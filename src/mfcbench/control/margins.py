@@ -219,6 +219,11 @@ def _expm_small(a: NDArray[np.float64], t: float) -> NDArray[np.float64]:
     return out
 
 
+#: plant_response's results by their inputs: the derived-gains search and the margin check ask
+#: for the same few plants (one per channel model, period and delay) hundreds of times.
+_PLANT_RESPONSES: dict[tuple[object, ...], tuple[CArray, CArray]] = {}
+
+
 def plant_response(
     a: NDArray[np.float64],
     b: NDArray[np.float64],
@@ -229,7 +234,29 @@ def plant_response(
 ) -> tuple[CArray, CArray]:
     """Sampled states X(z) per unit held input (X: (F, n)) of x' = A x + b w under a ZOH at
     dt = substeps h, the input delayed by delay_steps simulation steps h; and the input that
-    acts just before each sample, as a phasor (the oracle acceleration of a lag-free plant)."""
+    acts just before each sample, as a phasor (the oracle acceleration of a lag-free plant).
+    Memoised on the inputs' bytes; the arrays returned are read-only."""
+    key = (a.shape, a.tobytes(), b.tobytes(), zi.tobytes(), float(dt), int(substeps),
+           int(delay_steps))  # fmt: skip
+    found = _PLANT_RESPONSES.get(key)
+    if found is None:
+        if len(_PLANT_RESPONSES) >= 256:
+            _PLANT_RESPONSES.clear()
+        x, last = _plant_response(a, b, zi, dt, substeps, delay_steps)
+        x.setflags(write=False)
+        last.setflags(write=False)
+        found = _PLANT_RESPONSES[key] = (x, last)
+    return found
+
+
+def _plant_response(
+    a: NDArray[np.float64],
+    b: NDArray[np.float64],
+    zi: CArray,
+    dt: float,
+    substeps: int,
+    delay_steps: int,
+) -> tuple[CArray, CArray]:
     n = a.shape[0]
     h = dt / substeps
     big = np.zeros((n + 1, n + 1))
@@ -420,6 +447,15 @@ class LoopCheck:
         )
 
 
+@lru_cache(maxsize=64)
+def _weight_tuples(window: int, dt: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """control.config.algebraic_weights as tuples of floats (rows y', v)."""
+    from .config import algebraic_weights
+
+    wts = algebraic_weights(window, dt)
+    return tuple(float(v) for v in wts[0]), tuple(float(v) for v in wts[1])
+
+
 def law_model(
     cfg: ControllerConfig, channel: str, alpha_ratio: float = 1.0, motor_tau_s: float = 0.0
 ) -> LawModel:
@@ -427,13 +463,12 @@ def law_model(
     motor_tau_s [s]: the nominal motor of the estimator's delivered input (channels z, phi,
     theta, psi of the MFC family and ADRC with ``estimator_input: delivered``;
     control.config.sees_delivered_input)."""
-    from .config import algebraic_weights, sees_delivered_input
+    from .config import sees_delivered_input
 
     g = cfg.gains[channel]
     weights = None
     if cfg.differentiator == "algebraic":
-        wts = algebraic_weights(cfg.window, cfg.dt_s)
-        weights = (tuple(float(v) for v in wts[0]), tuple(float(v) for v in wts[1]))
+        weights = _weight_tuples(cfg.window, cfg.dt_s)
     return LawModel(
         kind=cfg.kind,
         kp=g.kp,
