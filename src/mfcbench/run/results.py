@@ -207,10 +207,30 @@ def write_json(path: Path, data: Any, *, durable: bool = True) -> None:
 def write_history(
     path: Path, columns: list[str], history: NDArray[np.float64], *, durable: bool = True
 ) -> None:
-    """One .npz with one array per column (columnar, loads lazily by column)."""
+    """One .npz with one array per column (columnar, loads lazily by column), read by
+    ``np.load`` as any .npz. A column is deflated when a sample of it compresses
+    (:func:`_worth_deflating`: constant columns, zero estimation errors), else stored: most
+    columns of a flight history are noisy floats that deflate by 4 % at 13 ms per MB, so
+    compressing every column cost 50 ms per run for a file 3 % smaller."""
     with atomic_write(path, "wb", durable=durable) as fh:
-        arrays: dict[str, Any] = {c: history[:, i] for i, c in enumerate(columns)}
-        np.savez_compressed(fh, **arrays)
+        with zipfile.ZipFile(fh, mode="w", allowZip64=True, compresslevel=1) as zf:
+            for i, c in enumerate(columns):
+                column = np.ascontiguousarray(history[:, i])
+                deflate = _worth_deflating(column)
+                zf.compression = zipfile.ZIP_DEFLATED if deflate else zipfile.ZIP_STORED
+                with zf.open(c + ".npy", "w", force_zip64=True) as member:
+                    np.lib.format.write_array(member, column, allow_pickle=False)
+
+
+#: A history column is deflated when HISTORY_SAMPLE of its values, evenly spread, deflate to
+#: less than DEFLATE_RATIO of their size.
+HISTORY_SAMPLE = 512
+DEFLATE_RATIO = 0.8
+
+
+def _worth_deflating(column: NDArray[np.float64]) -> bool:
+    sample = column[:: max(1, column.size // HISTORY_SAMPLE)].tobytes()
+    return len(zlib.compress(sample, 1)) < DEFLATE_RATIO * len(sample) if sample else False
 
 
 MetricRow = tuple[str, str, int, str, str, float]

@@ -449,6 +449,19 @@ def _prepare(
     return _valid_parts(out_dir, tasks, scenario)
 
 
+#: Most runs in one batch (bounds a batch's memory and the work lost to a killed worker).
+MAX_BATCH_RUNS = 32
+
+
+def _batch_size(n_runs: int, n_workers: int) -> int:
+    """Runs per batch: two batches per worker for a small study (the second evens out runs that
+    stop early), else the fewest rounds of batches of at most MAX_BATCH_RUNS with the same
+    number of batches for every worker (600 runs on 2 workers: 20 batches of 30, not 19 of
+    32 of which the last runs alone on one worker while the other is idle)."""
+    per_worker = max(2, math.ceil(n_runs / (max(1, n_workers) * MAX_BATCH_RUNS)))
+    return max(1, math.ceil(n_runs / (max(1, n_workers) * per_worker)))
+
+
 def _simulate_and_assemble(
     *,
     scenario: Any,
@@ -477,7 +490,7 @@ def _simulate_and_assemble(
         executor = choose_executor(len(todo), workers, scenario.simulation.n_steps * len(todo))
     # batches: same airframe size and case together (equal padding), bounded size
     n_workers = 1 if executor == "serial" else (workers or os.cpu_count() or 1)
-    size = batch_size or max(1, min(32, math.ceil(len(todo) / max(1, 2 * n_workers))))
+    size = batch_size or _batch_size(len(todo), n_workers)
     groups: dict[str, list[Any]] = {}
     for t in todo:
         groups.setdefault(t.case, []).append(t)
