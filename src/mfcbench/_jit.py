@@ -11,13 +11,34 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 import numba
+from numba.core import types
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+def _one_compilation_per_type(dispatcher: Any) -> Any:
+    """Make a compiled caller pass integer and boolean constants to ``dispatcher`` as plain
+    int64 / bool: numba types a constant argument (``f(buf, 0)``, ``f(buf, S_IMU)``) as a
+    literal, and without this it compiles (and caches, and loads) the callee once per distinct
+    value, e.g. a ring-buffer read once per sensor. The callee then compiles once per argument
+    type; the caller converts the constant (an exact conversion: the same numbers). LLVM still
+    sees the constant once the callee is linked into its caller."""
+    if isinstance(dispatcher, numba.core.dispatcher.Dispatcher):
+        template = dispatcher.get_call_template
+
+        def get_call_template(args: Any, kws: Any) -> Any:
+            args = tuple(types.unliteral(a) for a in args)
+            kws = {k: types.unliteral(v) for k, v in kws.items()}
+            return template(args, kws)
+
+        setattr(dispatcher, "get_call_template", get_call_template)  # noqa: B010
+    return dispatcher
+
+
 def kernel(func: F) -> F:
     """Compile ``func`` in nopython mode with the numpy error model (no zero-division checks)."""
-    return numba.njit(cache=True, error_model="numpy", nogil=True)(func)  # type: ignore[return-value]
+    compiled = numba.njit(cache=True, error_model="numpy", nogil=True)(func)
+    return _one_compilation_per_type(compiled)
 
 
 def leaf_kernel(func: F) -> F:
@@ -28,7 +49,7 @@ def leaf_kernel(func: F) -> F:
     most stage kernels. Such a kernel may call other leaf kernels and be called from any kernel;
     it must not create arrays (np.empty, np.zeros, copies), which raises a typing error."""
     options: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
-    return numba.njit(**options)(func)
+    return _one_compilation_per_type(numba.njit(**options)(func))
 
 
 def piece(func: F) -> F:
