@@ -134,17 +134,14 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 2.580611685238849
+      bandwidth_rad_s: 2.2970510851378982
     attitude:
-      bandwidth_rad_s: 5.748107201121539
+      bandwidth_rad_s: 8.65560669417637
     yaw:
-      bandwidth_rad_s: 1.6784079939845074
+      bandwidth_rad_s: 1.9648239039217044
   observer:
-    # tuned with the observer's commanded input (before the choice existed): kept until ADRC
-    # is re-tuned with the default delivered input
-    input: commanded
     bandwidth_rad_s:
-      position: 29.467596970207484
-      attitude: 36.343900061194766
-      yaw: 83.316655484016
+      position: 27.32352650850769
+      attitude: 25.372479621746812
+      yaw: 195.62105363652427
 tuning: null

@@ -136,17 +136,14 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 4.391548477422667
+      bandwidth_rad_s: 4.879289306955862
     attitude:
-      bandwidth_rad_s: 3.692774257793484
+      bandwidth_rad_s: 8.093576787114168
     yaw:
-      bandwidth_rad_s: 4.693967786309399
+      bandwidth_rad_s: 3.603537223721443
   observer:
-    # tuned with the observer's commanded input (before the choice existed): kept until ADRC
-    # is re-tuned with the default delivered input
-    input: commanded
     bandwidth_rad_s:
-      position: 6.953248536874486
-      attitude: 36.343900061194766
-      yaw: 9.026155924394008
+      position: 11.657737598218477
+      attitude: 36.013826804704095
+      yaw: 40.01340767697226
 tuning: null

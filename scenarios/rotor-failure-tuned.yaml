@@ -134,17 +134,14 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 3.8653816347636183
+      bandwidth_rad_s: 4.398132439471191
     attitude:
-      bandwidth_rad_s: 6.137619628550154
+      bandwidth_rad_s: 8.090603315001434
     yaw:
-      bandwidth_rad_s: 1.387227955841031
+      bandwidth_rad_s: 1.4087728273868723
   observer:
-    # tuned with the observer's commanded input (before the choice existed): kept until ADRC
-    # is re-tuned with the default delivered input
-    input: commanded
     bandwidth_rad_s:
-      position: 32.687400598842416
-      attitude: 10.175134585970676
-      yaw: 36.495030215351825
+      position: 79.32571642467425
+      attitude: 55.37879523886288
+      yaw: 3.5108199626482373
 tuning: null
