@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel, piece
+from .._jit import kernel, leaf_kernel, piece
 from .attitude import euler_to_rot, quat_derivative, quat_to_rot
 from .indices import (
     D_FORCE,
@@ -214,7 +214,7 @@ def effect_switch(flags, bit):
     return 1.0 if (flags & bit) != 0 else 0.0
 
 
-@kernel
+@leaf_kernel
 def derivatives(x, p, rot, cmd, dist, omega, dx):
     """dx/dt for state x under held command ``cmd`` and disturbance ``dist``.
 
@@ -360,7 +360,7 @@ def derivatives(x, p, rot, cmd, dist, omega, dx):
             dx[X_OMEGA + i] = motor_rate(cmd[i], x[X_OMEGA + i], wmin, wmax, tau)
 
 
-@kernel
+@leaf_kernel
 def project_state(x, p):
     """After an integration step: renormalise the full model's quaternion and keep the motor
     states within [Omega_min, Omega_max] (as RotorPy's Multirotor.step does)."""
@@ -382,7 +382,7 @@ def project_state(x, p):
             x[X_OMEGA + i] = rotor_speed(x[X_OMEGA + i], wmin, wmax)
 
 
-@kernel
+@leaf_kernel
 def rk4_step(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega):
     """One classical RK4 step of length dt [s] with cmd and dist held (zero-order hold), in place,
     then :func:`project_state` (unit quaternion, motor speeds within their limits).
@@ -394,7 +394,7 @@ def rk4_step(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega):
     rk4_from_k1(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega)
 
 
-@kernel
+@leaf_kernel
 def rk4_from_k1(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega):
     """:func:`rk4_step` after its first stage: k1 (nx,) already holds dx/dt at x under cmd and
     dist (e.g. computed for the accelerometer at this step), read only. Same arithmetic, so the

@@ -88,7 +88,7 @@ def truth_into(x, p, rot, cmd, dist, omega, dx, truth, spf):
         truth[T_SPF + 2] = r02 * ax + r12 * ay + r22 * az
 
 
-@kernel
+@leaf_kernel
 def euler_accel(truth, p, dx):
     """(phi'', theta'', psi'') [rad/s^2] from truth and the state derivative dx (eq. 3
     differentiated: with a = s_phi q + c_phi r, phi' = p + t_theta a, theta' = c_phi q - s_phi r,
