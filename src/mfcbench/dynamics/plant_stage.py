@@ -19,11 +19,16 @@ from ..sim.contracts import NEED_ACC, NEED_SPF, T_ACC, T_EUL_ACC, T_POWER, T_SPF
 from .attitude import euler_to_rot, quat_to_rot
 from .indices import (
     EFFECT_MOTOR,
+    INPUT_DIRECT_U,
     MODEL_SIMPLIFIED,
     P_FLAGS,
     P_G,
+    P_INPUT,
     P_MODEL,
     P_NROT,
+    P_OMEGA_MAX,
+    P_OMEGA_MIN,
+    P_TAU,
     R_B,
     R_D,
     X_EUL,
@@ -31,10 +36,16 @@ from .indices import (
     X_QUAT,
     X_VEL,
 )
-from .model import derivatives, rk4_from_k1, rk4_step
+from .model import derivatives, motor_rate, rk4_from_k1, rk4_step
 from .truth import euler_accel, truth_into
 
-__all__ = ["plant_accelerations", "plant_held_thrust", "plant_step", "plant_truth"]
+__all__ = [
+    "plant_accelerations",
+    "plant_command_changed",
+    "plant_held_thrust",
+    "plant_step",
+    "plant_truth",
+]
 
 
 @leaf_kernel
@@ -92,6 +103,26 @@ def plant_accelerations(x, p, rot, omega_in, dist, need, omega_scratch, dx, trut
     truth[T_EUL_ACC] = a1
     truth[T_EUL_ACC + 1] = a2
     truth[T_EUL_ACC + 2] = a3
+
+
+@leaf_kernel
+def plant_command_changed(x, p, omega_in, dx):
+    """The rotor commands omega_in changed after :func:`plant_accelerations` filled dx at this
+    step: with first-order motors the forces and moments come from the motor state, so only
+    the motor rows of dx/dt depend on the command; they are evaluated again (the very
+    operations of :func:`mfcbench.dynamics.model.derivatives`, so dx equals a fresh evaluation
+    bit for bit) and True is returned. Without motor lag (or with u as the input) the whole
+    right-hand side depends on the command: nothing is done and False is returned (dx must be
+    evaluated again)."""
+    flags = int(p[P_FLAGS])
+    if (flags & EFFECT_MOTOR) == 0 or int(p[P_INPUT]) == INPUT_DIRECT_U:
+        return False
+    wmin = p[P_OMEGA_MIN]
+    wmax = p[P_OMEGA_MAX]
+    tau = p[P_TAU]
+    for i in range(int(p[P_NROT])):
+        dx[X_OMEGA + i] = motor_rate(omega_in[i], x[X_OMEGA + i], wmin, wmax, tau)
+    return True
 
 
 @leaf_kernel
