@@ -423,8 +423,10 @@ def test_html_figures_are_compact_vectors(html_report: Path) -> None:
     places = re.findall(r'\s(?:x|y|width|height)="-?[\d]*\.?(\d*)"', text)
     assert places and max(len(p) for p in places) <= ATTR_DECIMALS
     # a bound per case (its four time-history figures, its Monte Carlo figure, its table)
-    # over the page's fixed part; matplotlib's plain SVG of the same figures is twice as big
-    assert len(text.encode()) < 60_000 + 120_000 * len(CASES)
+    # over the page's fixed part; matplotlib's plain SVG of the same figures is twice as big,
+    # and one <use> per tick mark and one path per grid line and spine (before the furniture
+    # of each axis was merged) makes 226 kB of this page
+    assert len(text.encode()) < 60_000 + 75_000 * len(CASES)
 
 
 def test_reports_are_byte_identical(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import re
 
 import pytest
@@ -87,7 +88,7 @@ def test_svg_styles_become_classes_and_ids_stay_resolved() -> None:
         "</clipPath></defs></svg>"
     )
     out = compact_svg(svg, "k0")
-    assert out.count('class="k0_0"') == 2 and ".k0_0{fill: none; stroke-opacity: 0.28}" in out
+    assert out.count('class="k0_0"') == 2 and ".k0_0{fill:none;stroke-opacity:0.28}" in out
     assert 'style="font-size: 7px"' in out  # used once: kept inline
     assert "figure_1" not in out and "<g>" not in out
     assert "rotate" not in out and 'x="1.2"' in out and 'width="10.3"' in out
@@ -115,3 +116,67 @@ def test_long_data_path_in_whole_tenths_under_scale() -> None:
     assert got == pytest.approx([round(v * 10) / 10 for p in pts for v in p])
     # line width and dashes in the scaled user space: the same on the page
     assert "stroke-width: 7" in out and "stroke-dasharray: 44.4,11.1" in out
+
+
+def _segments(d: str) -> set[tuple[float, ...]]:
+    """The straight segments of path data, endpoints rounded to the compact decimals."""
+    out = set()
+    prev: list[float] | None = None
+    for cmd, p in absolute(d):
+        if cmd == "L" and prev is not None:
+            out.add(tuple(round(v, PATH_DECIMALS) for v in (*prev, *p)))
+        prev = p if cmd in "ML" else None
+    return out
+
+
+def test_axis_furniture_is_one_grid_path_and_one_tick_path_per_axis() -> None:
+    from matplotlib.backends.backend_svg import FigureCanvasSVG
+    from matplotlib.figure import Figure
+
+    from mfcbench.report.style import render_context
+
+    with render_context("t"):
+        fig = Figure(figsize=(4, 3))
+        FigureCanvasSVG(fig)
+        axes = fig.subplots(1, 2)
+        for ax in axes:
+            ax.plot([0, 1, 2], [0, 1, 0.5])
+        buf = io.StringIO()
+        fig.savefig(buf, format="svg")
+    raw = buf.getvalue()
+    out = compact_svg(raw, "k")
+    # tick marks of the raw SVG: its marker (one straight line) translated to every <use>
+    markers = {
+        m[1]: [(c, p) for c, p in absolute(m[2])]
+        for m in re.finditer(r'<path id="([^"]+)" d="([^"]*)"', raw)
+    }
+    raw_ticks = set()
+    for ref, x, y in re.findall(r'<use xlink:href="#([^"]+)" x="([^"]+)" y="([^"]+)"', raw):
+        (_, a), (_, b) = markers[ref]
+        pts = (a[0] + float(x), a[1] + float(y), b[0] + float(x), b[1] + float(y))
+        raw_ticks.add(tuple(round(v, PATH_DECIMALS) for v in pts))
+    raw_grid = set().union(
+        *(
+            _segments(d)
+            for d in re.findall(
+                r'<path d="([^"]*)" clip-path="[^"]*" style="[^"]*'
+                r"stroke-opacity: 0.35",
+                raw,
+            )
+        )
+    )
+    assert len(raw_ticks) >= 16 and len(raw_grid) >= 16
+    assert "<use" not in out  # every tick mark drawn by a path
+    tick_cls = re.findall(r"\.(k_\d+)\{stroke:#000000;stroke-width:0\.8\}", out)
+    grid_cls = re.findall(r"\.(k_\d+)\{[^}]*stroke-opacity:0\.35", out)
+    assert len(tick_cls) == len(grid_cls) == 1
+    ticks = re.findall(rf'<path d="([^"]*)" class="{tick_cls[0]}"', out)
+    grids = re.findall(rf'<path d="([^"]*)"[^>]* class="{grid_cls[0]}"', out)
+    # one path per axis (two x and two y axes), the same segments as before
+    assert len(ticks) == len(grids) == 4
+    got_ticks = set().union(*(_segments(d) for d in ticks))
+    got_grid = set().union(*(_segments(d) for d in grids))
+    assert got_ticks == raw_ticks and got_grid == raw_grid
+    # the four spines of each axes: one path each, four segments
+    spines = [d for d in re.findall(r'<path d="([^"]*)" class="k_\d+"', out) if d.count("M") == 4]
+    assert len(spines) >= 2

@@ -16,6 +16,13 @@ rewrites that markup without changing what is drawn:
   with the figure's prefix, so figures in one page do not clash);
 - no style on a marker ``<use>`` whose marker path has that style itself, and the one style
   of a line's markers on their group;
+- the furniture of each axis (matplotlib's ``matplotlib.axis_N`` group: one grid line, one
+  tick mark ``<use>`` and one label per tick) as one path of all its grid lines (per clip and
+  style) and one path of all its tick marks (the marker translated to each tick), before the
+  labels: the same lines (grid lines, inside the axes, and tick marks, outside, do not
+  overlap), except that translucent grid lines crossing each other are composited once;
+- adjacent opaque paths of the same style and clip (the four spines of an axes) as one path;
+- adjacent groups of the same clip path as one;
 - no ids on groups that nothing refers to (matplotlib names every group), short ids for the
   rest (clip paths, markers), no groups without attributes, no white space between tags
   outside text elements.
@@ -170,6 +177,14 @@ def _round_tag(m: re.Match[str]) -> str:
     return _POSITION.sub(lambda a: a[1] + _LONG_NUMBER.sub(_round_number, a[2]) + '"', m[0])
 
 
+_CSS_SPACE = re.compile(r"\s*([:;,])\s*")
+
+
+def _css(style: str) -> str:
+    """A style attribute's declarations as a CSS rule body without optional spaces."""
+    return _CSS_SPACE.sub(r"\1", unescape(style))
+
+
 def _classes(svg: str, prefix: str) -> str:
     """Styles used more than once as classes of a ``<style>`` rule each, named
     ``<prefix>_<n>`` (``prefix``: a letter, then letters, digits and "_")."""
@@ -191,7 +206,7 @@ def _classes(svg: str, prefix: str) -> str:
         ),
         svg,
     )
-    rules = "".join(f".{name}{{{unescape(style)}}}" for style, name in names.items())
+    rules = "".join(f".{name}{{{_css(style)}}}" for style, name in names.items())
     return _STYLE_OPEN.sub(lambda m: m[0] + rules, body, count=1)
 
 
@@ -322,9 +337,154 @@ def _integer_path(m: re.Match[str]) -> str:
     return f"<g{clip}>{path}</g>" if clip else path
 
 
+_AXIS_OPEN = re.compile(r'<g id="matplotlib\.axis_\d+">')
+_AXIS_PATH = re.compile(r'<path d="([^"]*)"((?: clip-path="[^"]*")?) style="([^"]*)"\s*/>')
+_AXIS_USE = re.compile(r'<use xlink:href="#([^"]+)" x="([^"]+)" y="([^"]+)"[^>]*/>')
+_MARKER = re.compile(r'<path id="([^"]+)" d="([^"]*)" style="([^"]*)"\s*/>')
+_EMPTY = re.compile(r"<defs>\s*</defs>|<g>\s*</g>")
+
+
+def _group_end(svg: str, start: int) -> int:
+    """The index after the ``</g>`` that closes the group opened just before ``start``."""
+    depth = 1
+    for m in _GROUP.finditer(svg, start):
+        if m[0] == "</g>":
+            depth -= 1
+            if not depth:
+                return m.end()
+        elif not m[0].endswith("/>"):
+            depth += 1
+    return len(svg)
+
+
+def _tick_line(d: str) -> tuple[float, float, float, float] | None:
+    """The two points of a marker that is one straight line (a tick mark), else None."""
+    segs = _TOKEN.findall(d)
+    if len(segs) != 6 or segs[0] != "M" or segs[3] != "L":
+        return None
+    try:
+        x0, y0, x1, y1 = (float(v) for v in (segs[1], segs[2], segs[4], segs[5]))
+    except ValueError:
+        return None
+    return x0, y0, x1, y1
+
+
+_Markers = dict[str, tuple[tuple[float, float, float, float], str]]
+
+
+def _merge_axis(body: str, markers: _Markers) -> str:
+    """One axis group's grid lines as one path per (clip, style) and its tick marks as one
+    path per marker, ahead of the rest of the group (marker definitions, labels)."""
+    grids: dict[tuple[str, str], list[str]] = {}
+    ticks: dict[str, list[str]] = {}
+
+    def grid(m: re.Match[str]) -> str:
+        grids.setdefault((m[2], m[3]), []).append(" ".join(m[1].split()))
+        return ""
+
+    def tick(m: re.Match[str]) -> str:
+        if m[1] not in markers:
+            return m[0]
+        (x0, y0, x1, y1), _ = markers[m[1]]
+        x, y = float(m[2]), float(m[3])
+        seg = f"M {x + x0:.6f} {y + y0:.6f} L {x + x1:.6f} {y + y1:.6f}"
+        ticks.setdefault(m[1], []).append(seg)
+        return ""
+
+    rest = _AXIS_USE.sub(tick, _AXIS_PATH.sub(grid, body))
+    merged = [
+        f'<path d="{" ".join(ds)}"{clip} style="{style}"/>' for (clip, style), ds in grids.items()
+    ]
+    merged += [f'<path d="{" ".join(ds)}" style="{markers[k][1]}"/>' for k, ds in ticks.items()]
+    return "".join(merged) + rest
+
+
+def _merge_axes(svg: str) -> str:
+    """Every axis group's furniture merged by :func:`_merge_axis`; marker definitions that
+    nothing refers to any more dropped."""
+    markers: _Markers = {}
+    for mid, d, style in _MARKER.findall(svg):
+        line = _tick_line(d)
+        if line is not None:
+            markers[mid] = (line, style)
+    if not markers:
+        return svg
+    out: list[str] = []
+    pos = 0
+    for m in _AXIS_OPEN.finditer(svg):
+        if m.start() < pos:
+            continue
+        end = _group_end(svg, m.end())
+        out += [svg[pos : m.end()], _merge_axis(svg[m.end() : end - 4], markers), "</g>"]
+        pos = end
+    out.append(svg[pos:])
+    svg = "".join(out)
+    used = set(re.findall(r'href="#([^"]+)"', svg))
+    svg = _MARKER.sub(lambda m: m[0] if m[1] in used or m[1] not in markers else "", svg)
+    return _EMPTY.sub("", svg)
+
+
+_SAME = re.compile(r'<path d="([^"]*)"((?: clip-path="[^"]*")? class="[^"]*")/>')
+
+
+def _merge_adjacent(svg: str, prefix: str) -> str:
+    """Adjacent paths of the same clip and class as one path when the class is opaque and
+    not dashed (no overlap composited twice before either, dashes restart per subpath)."""
+    opaque = {
+        name
+        for name, css in re.findall(rf"\.({re.escape(prefix)}_\d+)\{{([^}}]*)\}}", svg)
+        if "opacity" not in css and "dasharray" not in css
+    }
+    out: list[str] = []
+    pos = 0
+    run: list[re.Match[str]] = []
+
+    def flush() -> None:
+        if run:
+            out.append(f'<path d="{"".join(p[1] for p in run)}"{run[0][2]}/>')
+            run.clear()
+
+    for m in _SAME.finditer(svg):
+        cls = re.search(r'class="([^"]*)"', m[2])
+        same = bool(run) and m.start() == pos and m[2] == run[0][2]
+        if not same:
+            flush()
+            out.append(svg[pos : m.start()])
+        if cls is not None and cls[1] in opaque:
+            run.append(m)
+        else:
+            flush()
+            out.append(m[0])
+        pos = m.end()
+    flush()
+    out.append(svg[pos:])
+    return "".join(out)
+
+
+_CLIP_GROUP = re.compile(r'<g( clip-path="[^"]*")>((?:(?!<g\b|</g>).)*)</g>', re.DOTALL)
+
+
+def _join_clip_groups(svg: str) -> str:
+    """Adjacent groups with the same clip path and nothing else (a data line, then its
+    markers) as one group."""
+    out: list[str] = []
+    pos = 0
+    clip = ""
+    for m in _CLIP_GROUP.finditer(svg):
+        if out and m.start() == pos and m[1] == clip:
+            out[-1] = out[-1][:-4] + m[2] + "</g>"
+        else:
+            out += [svg[pos : m.start()], m[0]]
+        clip = m[1]
+        pos = m.end()
+    out.append(svg[pos:])
+    return "".join(out)
+
+
 def compact_svg(svg: str, prefix: str) -> str:
     """``svg`` (matplotlib's output) with the same drawing in fewer bytes (module docstring);
     ``prefix`` starts the names of the classes it introduces."""
+    svg = _merge_axes(svg)
     svg = _LONG_PATH.sub(_integer_path, svg)
     svg = _PATH_D.sub(lambda m: m[1] + compact_d(m[2]) + m[3], svg)
     svg = _IDENTITY_ROTATE.sub("", svg)
@@ -333,5 +493,5 @@ def compact_svg(svg: str, prefix: str) -> str:
     svg = _G_ID.sub(lambda m: f'<g id="{m[1]}"' if m[1] in used else "<g", svg)
     svg = _hoist_marker_style(_drop_marker_style(_short_ids(svg)))
     svg = _strip_space(_unwrap_groups(svg))
-    svg = _group_clips(svg)
-    return _classes(svg, prefix)
+    svg = _join_clip_groups(_group_clips(svg))
+    return _merge_adjacent(_classes(svg, prefix), prefix)

@@ -20,7 +20,7 @@ from ..style import tex_safe as _t
 
 __all__ = ["PX_PER_IN", "Frame", "axis_px", "legend_handles", "new_figure"]
 
-PX_PER_IN = 50  # envelope resolution: one min/max pair per 1/50 in of axis width
+PX_PER_IN = 35  # envelope resolution: one min/max pair per 1/35 in of axis width
 
 
 def new_figure(w: float, h: float, layout: Literal["constrained"] | None = None) -> Figure:

@@ -301,7 +301,9 @@ def draw_errors(frame: Frame, data: ReportData, case: str) -> None:
             t = col("t")(h)
             y = fn(h)
             st = data.styles[ctrl]
-            te, ye = envelope(t, np.where(y > floor, y, floor), axis_px(ax))
+            # faint context: an envelope of half the resolution (its columns still keep
+            # every extreme), half the bytes of the noisiest curves of the report
+            te, ye = envelope(t, np.where(y > floor, y, floor), axis_px(ax) // 2)
             ax.plot(te, ye, color=st.color, lw=0.4, alpha=0.28)
             rms = moving_rms(t, y, RMS_WINDOW_S)
             te, ye = _line(
