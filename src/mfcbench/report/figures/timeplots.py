@@ -196,7 +196,7 @@ def draw_tracking(frame: Frame, data: ReportData, case: str) -> None:
     ax_xy = frame.fig.add_subplot(gs[:, 0])
     ax_z = frame.fig.add_subplot(gs[0, 1])
     ax_psi = frame.fig.add_subplot(gs[1, 1], sharex=ax_z)
-    # XY plane: the path is not a time series; draw it at a fixed stride of about 2000 points
+    # XY plane: the path is not a time series; draw it at a fixed stride of about 1000 points
     keep: list[NDArray[np.float64]] = []
     rx, ry = col("x_ref")(ref), col("y_ref")(ref)
     ax_xy.plot(rx, ry, **REF_STYLE, zorder=4)
@@ -206,7 +206,7 @@ def draw_tracking(frame: Frame, data: ReportData, case: str) -> None:
         x, y = col("x")(h), col("y")(h)
         ok = np.isfinite(x) & np.isfinite(y)
         x, y = x[ok], y[ok]
-        step = max(1, x.size // 2000)
+        step = max(1, x.size // 1000)
         ax_xy.plot(x[::step], y[::step], color=st.color, ls=st.dash, lw=1.0)
         if x.size:
             ax_xy.plot(x[-1], y[-1], ls="", marker=st.marker, color=st.color, ms=4)
@@ -301,9 +301,9 @@ def draw_errors(frame: Frame, data: ReportData, case: str) -> None:
             t = col("t")(h)
             y = fn(h)
             st = data.styles[ctrl]
-            # faint context: an envelope of half the resolution (its columns still keep
-            # every extreme), half the bytes of the noisiest curves of the report
-            te, ye = envelope(t, np.where(y > floor, y, floor), axis_px(ax) // 2)
+            # faint context: an envelope of a third of the resolution (its columns still keep
+            # every extreme), a third of the bytes of the noisiest curves of the report
+            te, ye = envelope(t, np.where(y > floor, y, floor), axis_px(ax) // 3)
             ax.plot(te, ye, color=st.color, lw=0.4, alpha=0.28)
             rms = moving_rms(t, y, RMS_WINDOW_S)
             te, ye = _line(
