@@ -14,7 +14,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from typer.testing import CliRunner
 
+from mfcbench.cli import app
 from mfcbench.control.registry import installed_plugins
 from mfcbench.run import RunDir, RunError, run_scenario
 from mfcbench.run.executors import PROCESS_START_S, PY_SETUP_S, choose_executor
@@ -36,6 +38,15 @@ def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]
         cwd=cwd or ROOT,
         timeout=600,
     )
+
+
+def in_process(*args: str) -> subprocess.CompletedProcess[str]:
+    """The command line in this process (typer's CliRunner): the exit code and the two streams
+    of ``mfcbench ARGS`` without the start of a new interpreter (imports, kernel cache loads)."""
+    res = CliRunner().invoke(app, list(args))
+    if res.exception is not None and not isinstance(res.exception, SystemExit):
+        raise AssertionError(f"unhandled {type(res.exception).__name__}: {res.exception}")
+    return subprocess.CompletedProcess(list(args), res.exit_code, res.stdout, res.stderr)
 
 
 @pytest.fixture(scope="module")
@@ -166,7 +177,7 @@ def test_resume_refuses_another_scenario(serial_run: Path, tmp_path: Path) -> No
 @pytest.mark.parametrize("case", CASES, ids=[c.stem for c in CASES])
 def test_malformed_scenarios_exit_2_with_one_line(case: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
-    res = cli("run", str(case), "--out", str(out), "--executor", "serial")
+    res = in_process("run", str(case), "--out", str(out), "--executor", "serial")
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1, res.stderr
@@ -178,13 +189,13 @@ def test_malformed_scenarios_exit_2_with_one_line(case: Path, tmp_path: Path) ->
 
 
 def test_validate_and_schema_commands() -> None:
-    res = cli("validate", str(MC))
+    res = in_process("validate", str(MC))
     assert (
         res.returncode == 0 and "runs: 1 case(s) x 2 controller(s) x 8 sample(s) = 16" in res.stdout
     )
-    res = cli("validate", "no/such/file.yaml")
+    res = in_process("validate", "no/such/file.yaml")
     assert res.returncode == 2 and "cannot read" in res.stderr and "Traceback" not in res.stderr
-    schema = json.loads(cli("schema").stdout)
+    schema = json.loads(in_process("schema").stdout)
     assert "controllers" in schema["properties"]
 
 
@@ -222,31 +233,31 @@ def test_run_then_report_without_arguments(tmp_path: Path) -> None:
 
 
 def test_table_and_compare_commands(serial_run: Path, tmp_path: Path) -> None:
-    table = cli("table", str(serial_run), "--format", "csv", "--metrics", "pos3d.ise")
+    table = in_process("table", str(serial_run), "--format", "csv", "--metrics", "pos3d.ise")
     assert table.returncode == 0
     assert table.stdout.splitlines()[0].startswith("case,controller")
-    same = cli("compare", str(serial_run), str(serial_run))
+    same = in_process("compare", str(serial_run), str(serial_run))
     assert same.returncode == 0 and "No regression" in same.stdout
     other = tmp_path / "other"
     run_scenario(ROOT / "scenarios" / "example.yaml", out=other, executor="serial")
-    diff = cli("compare", str(serial_run), str(other))
+    diff = in_process("compare", str(serial_run), str(other))
     assert diff.returncode == 2
     assert len(diff.stderr.strip().splitlines()) == 1 and "scenario differs" in diff.stderr
-    bad = cli("compare", str(serial_run), str(tmp_path / "missing"))
+    bad = in_process("compare", str(serial_run), str(tmp_path / "missing"))
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
 
 
 def test_airframes_command_lists_presets_and_shows_one() -> None:
     from mfcbench.airframe import PRESETS
 
-    res = cli("airframes")
+    res = in_process("airframes")
     assert res.returncode == 0
     for name in PRESETS:
         assert name in res.stdout
-    show = cli("airframes", "--show", "H6", "--params", "firefly")
+    show = in_process("airframes", "--show", "H6", "--params", "firefly")
     assert show.returncode == 0
     assert "u_theta" in show.stdout and "rotor 6" in show.stdout
-    bad = cli("airframes", "--show", "X5")
+    bad = in_process("airframes", "--show", "X5")
     assert bad.returncode == 2 and bad.stderr.startswith("error: --show: unknown preset 'X5'")
 
 

@@ -97,16 +97,20 @@ def test_bits_do_not_depend_on_batch_size_or_place() -> None:
     assert np.array_equal(rev.state[::-1], big)
 
 
-@pytest.mark.parametrize("threads", [1, 2])
-def test_bits_do_not_depend_on_thread_count(threads: int) -> None:
+def test_bits_do_not_depend_on_thread_count() -> None:
+    """One thread, two and three in this process (other cuts of the blocks among threads),
+    and a fresh process whose numba setting is two threads (the default thread count)."""
     plants, cmds, x0, wind = mixed_batch(200)
-    here = simulate_batch(plants, cmds, DT, substeps=SUB, x0=x0, wind=wind).state
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    one = simulate_batch(plants, cmds, DT, substeps=SUB, x0=x0, wind=wind, threads=1).state
+    for threads in (2, 3):
+        many = simulate_batch(plants, cmds, DT, substeps=SUB, x0=x0, wind=wind, threads=threads)
+        assert np.array_equal(many.state, one), threads
+    env = dict(os.environ, NUMBA_NUM_THREADS="2")
     code = SCRIPT.format(tests=str(Path(__file__).parent), n=200, dt=DT, sub=SUB)
     res = subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     )
-    assert np.array_equal(np.array(json.loads(res.stdout)), here)
+    assert np.array_equal(np.array(json.loads(res.stdout)), one)
 
 
 def test_compiled_equals_pure_python() -> None:
