@@ -35,7 +35,6 @@ import numpy as np
 
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import built_in_command, cascade_init
-from ..control.layout import NCS
 from ..control.plugin_config import PluginControllerConfig
 from ..dynamics import batch as bk
 from ..dynamics import indices as ix
@@ -56,10 +55,10 @@ from ..metrics import (
     NM,
     NMP_FIXED,
     NSE,
-    NSR,
 )
 from ..sensors.ideal import ideal_measure
 from . import batch as sb
+from . import vector_stages as vs
 from .contracts import (
     DG_THRUST_CLIPPED,
     L_ACTUATOR_STEPS,
@@ -73,11 +72,8 @@ from .contracts import (
     L_REALLOC,
     L_SMALL_ANGLE,
     L_T_FAULT,
-    NDIAG,
-    NMEAS,
-    NSENS,
-    NT,
     NXH,
+    S_POS,
     T_EUL,
     T_POS,
     T_POWER,
@@ -88,81 +84,26 @@ from .metrics_stage import (
     MS_EST_T,
     MS_POWER_PREV,
     MS_SAT,
-    NEE,
-    NMS,
     control_metrics,
     estimation_errors,
     step_response_finish,
     step_response_update,
     tracking_errors,
-    true_state_metrics,
 )
+from .vector_stages import LF_ACTIVE, LF_DIVERGED, LF_FAULTED, LF_MIX, LF_ROW, LF_T1
 
 __all__ = ["simulate_runs_vector", "vector_loop", "vector_support"]
 
 _LEAF: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
 
-# per-lane scalars lf (vb, NLF)
-LF_ACTIVE = 0  # 1 while the run is simulated (0: padded lane, or stopped after divergence)
-LF_FAULTED = 1
-LF_MIX = 2  # mixer in use: 0 healthy, 1 fault (after a re-allocation)
-LF_ROW = 3  # next history row
-LF_T1 = 4  # end time of the last step [s]
-LF_DIVERGED = 5
-NLF = 6
-
 
 def _make(nr: int, vb: int) -> Any:
     """The lock-step closed loop for ``nr`` rotor slots and blocks of ``vb`` lanes."""
     nx = ix.NX_BODY + nr
-    s_x, s_xs, _, s_p, s_r, s_c, s_d = bk.scratch_layout(nr)
+    s_x, s_xs, _, _, _, s_c, s_d = bk.scratch_layout(nr)
     rk4_block = bk.make_rk4_block(nr, vb)
-
-    @numba.njit(**_LEAF)
-    def load_rotors(s, j, rot_b, n):
-        """Rotor table rows of lane j from rot_b (nmax, NRC) (as dynamics.batch_run.pack_batch)."""
-        for i in range(nr):
-            live = i < n
-            s[(s_r + i * bk.NBR + bk.BR_X) * vb + j] = rot_b[i, ix.R_X] if live else 0.0
-            s[(s_r + i * bk.NBR + bk.BR_Y) * vb + j] = rot_b[i, ix.R_Y] if live else 0.0
-            s[(s_r + i * bk.NBR + bk.BR_SPIN) * vb + j] = rot_b[i, ix.R_SPIN] if live else 0.0
-            s[(s_r + i * bk.NBR + bk.BR_B) * vb + j] = rot_b[i, ix.R_B] if live else 0.0
-            s[(s_r + i * bk.NBR + bk.BR_D) * vb + j] = rot_b[i, ix.R_D] if live else 0.0
-            s[(s_r + i * bk.NBR + bk.BR_ACTIVE) * vb + j] = 1.0 if live else 0.0
-
-    @numba.njit(**_LEAF)
-    def load_params(s, j, pb):
-        """Parameter rows (dynamics.batch BP_*) of lane j from the plant vector pb (NP,)."""
-        flags = int(pb[ix.P_FLAGS])
-        motor = 1.0 if flags & ix.EFFECT_MOTOR else 0.0
-        q = s_p * vb + j
-        s[q + bk.BP_MASS * vb] = pb[ix.P_MASS]
-        s[q + bk.BP_IX * vb] = pb[ix.P_IX]
-        s[q + (bk.BP_IX + 1) * vb] = pb[ix.P_IY]
-        s[q + (bk.BP_IX + 2) * vb] = pb[ix.P_IZ]
-        s[q + bk.BP_JR * vb] = pb[ix.P_JR]
-        s[q + bk.BP_G * vb] = pb[ix.P_G]
-        s[q + bk.BP_TAU * vb] = pb[ix.P_TAU] if motor > 0.5 else 1.0
-        s[q + bk.BP_KH * vb] = pb[ix.P_KH]
-        s[q + (bk.BP_KH + 1) * vb] = pb[ix.P_KZ]
-        s[q + (bk.BP_KH + 2) * vb] = pb[ix.P_KLIFT]
-        s[q + (bk.BP_KH + 3) * vb] = pb[ix.P_KFLAP]
-        s[q + (bk.BP_KH + 4) * vb] = pb[ix.P_KR]
-        s[q + bk.BP_CDA * vb] = pb[ix.P_CDA_X]
-        s[q + (bk.BP_CDA + 1) * vb] = pb[ix.P_CDA_Y]
-        s[q + (bk.BP_CDA + 2) * vb] = pb[ix.P_CDA_Z]
-        s[q + bk.BP_RHO * vb] = pb[ix.P_RHO]
-        s[q + bk.BP_WMIN * vb] = pb[ix.P_OMEGA_MIN]
-        s[q + bk.BP_WMAX * vb] = pb[ix.P_OMEGA_MAX]
-        s[q + bk.BP_ON * vb] = 1.0 if flags & ix.EFFECT_HUB_FORCE else 0.0
-        s[q + (bk.BP_ON + 1) * vb] = 1.0 if flags & ix.EFFECT_HUB_MOMENT else 0.0
-        s[q + (bk.BP_ON + 2) * vb] = 1.0 if flags & ix.EFFECT_AXIAL_DRAG else 0.0
-        s[q + (bk.BP_ON + 3) * vb] = 1.0 if flags & ix.EFFECT_TRANSLATIONAL_LIFT else 0.0
-        s[q + (bk.BP_ON + 4) * vb] = 1.0 if flags & ix.EFFECT_FLAPPING else 0.0
-        s[q + (bk.BP_ON + 5) * vb] = 1.0 if flags & ix.EFFECT_ROLLING_MOMENT else 0.0
-        s[q + bk.BP_GYRO * vb] = 1.0 if flags & ix.EFFECT_GYRO else 0.0
-        s[q + bk.BP_DRAG * vb] = 1.0 if flags & ix.EFFECT_FRAME_DRAG else 0.0
-        s[q + bk.BP_MOTOR * vb] = motor
+    load_rotors, load_params = vs.make_loaders(nr, vb)
+    truth_lane = vs.make_truth_lane(nr, vb)
 
     @numba.njit(**_LEAF)
     def blocks(
@@ -192,6 +133,7 @@ def _make(nr: int, vb: int) -> Any:
         out_hist,
         s,
         lf,
+        li,
         xl,
         dxl,
         truth,
@@ -253,6 +195,19 @@ def _make(nr: int, vb: int) -> Any:
                 lf[j, LF_ROW] = 0.0
                 lf[j, LF_T1] = 0.0
                 lf[j, LF_DIVERGED] = 0.0
+                ctrl_b = int(lim[b, L_CTRL_STEPS])
+                li[j, vs.LI_CTRL] = ctrl_b
+                li[j, vs.LI_NEXT_CTRL] = 0
+                li[j, vs.LI_SAMPLE] = 0
+                li[j, vs.LI_MEAS] = int(lim[b, L_IDEAL_STEPS])
+                li[j, vs.LI_NEXT_MEAS] = 0
+                li[j, vs.LI_DA] = int(lim[b, L_ACTUATOR_STEPS])
+                li[j, vs.LI_STRIDE] = int(lim[b, L_HIST_STRIDE])
+                li[j, vs.LI_NEXT_HIST] = int(lim[b, L_HIST_STRIDE])
+                li[j, vs.LI_NEV] = int(mplan[b, MP_NEV])
+                li[j, vs.LI_KSS] = int(mplan[b, MP_K_SS])
+                li[j, vs.LI_NROT] = n
+                li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
                 uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
                 for i in range(nr):
                     omega_in[j, i] = omega_hold[j, i]
@@ -295,10 +250,13 @@ def _make(nr: int, vb: int) -> Any:
                         continue
                     b = j0 + j
                     pb = p[b]
-                    ctrl_steps = int(lim[b, L_CTRL_STEPS])
+                    ctrl_steps = li[j, vs.LI_CTRL]
                     dtc = dt * ctrl_steps
-                    sample = step % ctrl_steps == 0
-                    jj = step // ctrl_steps
+                    sample = step == li[j, vs.LI_NEXT_CTRL]
+                    jj = li[j, vs.LI_SAMPLE]
+                    if sample:
+                        li[j, vs.LI_NEXT_CTRL] = step + ctrl_steps
+                        li[j, vs.LI_SAMPLE] = jj + 1
                     ref = refs[ref_id[b]]
                     dbj = db[j]
                     if sample:
@@ -306,18 +264,22 @@ def _make(nr: int, vb: int) -> Any:
                             dbj[k] = dist[b, jj, k]
                     tj = truth[j]
                     xh = xhat[j]
-                    ideal_measure(
-                        step,
-                        int(lim[b, L_IDEAL_STEPS]),
-                        t,
-                        tj,
-                        noise_std[b],
-                        noise_bias[b],
-                        meas[j],
-                        fresh[j],
-                        stamp[j],
-                    )
-                    ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh)
+                    if step == li[j, vs.LI_NEXT_MEAS]:
+                        li[j, vs.LI_NEXT_MEAS] = step + li[j, vs.LI_MEAS]
+                        ideal_measure(
+                            step,
+                            li[j, vs.LI_MEAS],
+                            t,
+                            tj,
+                            noise_std[b],
+                            noise_bias[b],
+                            meas[j],
+                            fresh[j],
+                            stamp[j],
+                        )
+                        ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh)
+                    else:
+                        fresh[j, S_POS] = 0.0
                     nsteps_b = nsteps
                     if sample:
                         estimation_errors(out_metrics, b, ms[j], xh, tj, t, ee[j], ee_prev[j])
@@ -368,23 +330,24 @@ def _make(nr: int, vb: int) -> Any:
                             min(dtc, (nsteps_b - step) * dt),
                             saturated or clipped_due,
                         )
-                    da = int(lim[b, L_ACTUATOR_STEPS])
+                    da = li[j, vs.LI_DA]
                     if sample or da > 0:
                         actuators_stage(step, da, omega_cmd[j], pb, aring[j], omega_in[j])
                     if step == 0:
                         tracking_errors(tj, ref, 0, diag[j], e_prev[j])
-                        n_ev = int(mplan[b, MP_NEV])
-                        steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
-                        step_response_update(
-                            sr[j],
-                            steps_b,
-                            n_ev,
-                            0.0,
-                            tj[T_POS],
-                            tj[T_POS + 1],
-                            tj[T_POS + 2],
-                            mplan[b, MP_BAND],
-                        )
+                        n_ev = li[j, vs.LI_NEV]
+                        if n_ev > 0:
+                            steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
+                            step_response_update(
+                                sr[j],
+                                steps_b,
+                                n_ev,
+                                0.0,
+                                tj[T_POS],
+                                tj[T_POS + 1],
+                                tj[T_POS + 2],
+                                mplan[b, MP_BAND],
+                            )
                         write_history(
                             out_hist,
                             b,
@@ -403,7 +366,7 @@ def _make(nr: int, vb: int) -> Any:
                         lf[j, LF_ROW] = 1.0
                     if lf[j, LF_FAULTED] < 0.5 and t + 0.5 * dt >= lim[b, L_T_FAULT]:
                         lf[j, LF_FAULTED] = 1.0
-                        load_rotors(s, j, rot_fault[b], int(pb[ix.P_NROT]))
+                        load_rotors(s, j, rot_fault[b], li[j, vs.LI_NROT])
                     # the block's command and disturbance rows for this step
                     for i in range(nr):
                         s[(s_c + i) * vb + j] = omega_in[j, i]
@@ -417,60 +380,48 @@ def _make(nr: int, vb: int) -> Any:
                     if lf[j, LF_ACTIVE] < 0.5:
                         continue
                     b = j0 + j
-                    pb = p[b]
-                    x = xl[j]
-                    for k in range(nx):
-                        x[k] = s[(s_x + k) * vb + j]
                     rot_b = rot_fault[b] if lf[j, LF_FAULTED] > 0.5 else rot[b]
                     tj = truth[j]
-                    finite = plant_truth(
-                        x, pb, rot_b, omega_in[j], db[j], omega_scratch[j], dxl[j], tj, rotor[j]
-                    )
+                    finite = truth_lane(
+                        s, j, li[j, vs.LI_NROT], li[j, vs.LI_MOTOR] == 1, rot_b, omega_in[j], tj,
+                        rotor[j],
+                    )  # fmt: skip
                     ref = refs[ref_id[b]]
                     ej = e[j]
-                    epj = e_prev[j]
                     lf[j, LF_T1] = t1
-                    n_ev = int(mplan[b, MP_NEV])
-                    steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
-                    true_state_metrics(
-                        out_metrics,
-                        b,
-                        ms[j],
-                        tj,
-                        ref,
-                        step,
-                        diag[j],
-                        ej,
-                        epj,
-                        dt,
-                        t,
-                        t1,
-                        int(mplan[b, MP_K_SS]),
-                        sr[j],
-                        steps_b,
-                        n_ev,
-                        mplan[b, MP_BAND],
-                    )
-                    stride = int(lim[b, L_HIST_STRIDE])
+                    vs.tracking_lane(
+                        out_metrics, b, ms[j], tj, ref, step + 1, diag[j], ej, e_prev[j], dt, t,
+                        t1, step >= li[j, vs.LI_KSS],
+                    )  # fmt: skip
+                    n_ev = li[j, vs.LI_NEV]
+                    if n_ev > 0:
+                        steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
+                        step_response_update(
+                            sr[j], steps_b, n_ev, t1, tj[T_POS], tj[T_POS + 1], tj[T_POS + 2],
+                            mplan[b, MP_BAND],
+                        )  # fmt: skip
+                    stride = li[j, vs.LI_STRIDE]
                     row = int(lf[j, LF_ROW])
-                    if (step + 1) % stride == 0 and row < out_hist.shape[1]:
-                        write_history(
-                            out_hist,
-                            b,
-                            row,
-                            t1,
-                            tj,
-                            rotor[j],
-                            int(pb[ix.P_NROT]),
-                            ref,
-                            step + 1,
-                            diag[j],
-                            u_applied[j],
-                            out_metrics[b, M_ENERGY],
-                            ee[j],
-                        )
-                        row += 1
-                        lf[j, LF_ROW] = row
+                    if step + 1 == li[j, vs.LI_NEXT_HIST]:
+                        li[j, vs.LI_NEXT_HIST] = step + 1 + stride
+                        if row < out_hist.shape[1]:
+                            write_history(
+                                out_hist,
+                                b,
+                                row,
+                                t1,
+                                tj,
+                                rotor[j],
+                                li[j, vs.LI_NROT],
+                                ref,
+                                step + 1,
+                                diag[j],
+                                u_applied[j],
+                                out_metrics[b, M_ENERGY],
+                                ee[j],
+                            )
+                            row += 1
+                            lf[j, LF_ROW] = row
                     div_angle = lim[b, L_DIV_ANGLE]
                     bad = not finite
                     if abs(tj[T_EUL]) > div_angle or abs(tj[T_EUL + 1]) > div_angle:
@@ -509,46 +460,6 @@ def _kernel(nr: int, vb: int) -> Any:
     return _CACHE[nr, vb]
 
 
-def _lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd: int) -> list:
-    """The per-lane stage arrays of one block (leading dimension vb), in blocks()'s order."""
-    ncmd = max(nmax, 4)
-    z = np.zeros
-    return [
-        z((vb, NLF)),
-        z((vb, nx)),
-        z((vb, nx)),
-        z((vb, NT)),
-        z((vb, nmax)),
-        z((vb, NMEAS)),
-        z((vb, NSENS)),
-        z((vb, NSENS)),
-        z((vb, NXH)),
-        z((vb, ncmd)),
-        z((vb, NDIAG)),
-        z((vb, nmax)),
-        z((vb, nmax)),
-        z((vb, nmax)),
-        z((vb, nmax)),
-        z((vb, 4)),
-        z((vb, 4)),
-        z((vb, 4, nmax)),
-        z((vb, 6, NCS)),
-        z((vb, 1)),
-        z((vb, 6, nw)),
-        z((vb, 6, nw)),
-        z((vb, 6, nw)),
-        z((vb, 3)),
-        z((vb, depth, nmax)),
-        z((vb, 7)),
-        z((vb, 7)),
-        z((vb, NMS)),
-        z((vb, NEE)),
-        z((vb, 3)),
-        z((vb, max(nev, 1), NSR)),
-        z((vb, nd)),
-    ]
-
-
 def vector_loop(*args: Any, threads: int | None = None, block: int | None = None) -> None:
     """:func:`mfcbench.sim.loop.run_batch`'s arguments (the plug-in arguments are ignored) for
     runs that :func:`vector_support` accepts, every run with the same step count and dt; fills
@@ -576,7 +487,7 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
 
     def work(t: int) -> None:
         scratch = np.zeros(bk._scratch_rows(nmax) * vb)
-        lanes = _lane_arrays(vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2])
+        lanes = vs.lane_arrays(vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2])
         run(
             cuts[t], cuts[t + 1], p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3,
             theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, lim, mplan,

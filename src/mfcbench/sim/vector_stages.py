@@ -1,0 +1,317 @@
+"""Lane versions of the per-step stages for the vectorised closed loop
+(:mod:`mfcbench.sim.vector_loop`): the block scratch loaders, the plant stage's truth read
+straight from the block scratch, and the true-state metrics of every step.
+
+Each lane function does the floating-point operations of its staged-loop counterpart in the
+same order (no fast-math), so that a run's truth, metrics and history equal the staged loop's
+bit for bit:
+
+- :func:`make_truth_lane` -> ``truth_lane``: :func:`mfcbench.dynamics.plant_stage.plant_truth`
+  (full model, eq. 1 Euler angles from the quaternion, eq. 3 Euler rates, rotor power) of lane j,
+  reading the state rows of the block scratch (no copy of the state into a per-lane vector);
+- :func:`tracking_lane`: :func:`mfcbench.sim.metrics_stage.true_state_metrics` without the
+  step-response part (the caller runs it when the run has step events), with the yaw error
+  wrapped by :func:`wrap_fast` (the value of :func:`mfcbench.angles.wrap_angle`, without the
+  library fmod call in the common case).
+
+These are inlined into the block kernel (numba IR inlining, closures over the compile-time rotor
+count and block size), so no call or array-struct passing is left per lane and step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numba
+import numpy as np
+
+from ..control.layout import NCS
+from ..dynamics import batch as bk
+from ..dynamics import indices as ix
+from ..dynamics.attitude import euler_rates, quat_to_euler
+from ..metrics import (
+    E_PHI,
+    E_POS,
+    E_PSI,
+    E_THETA,
+    E_X,
+    E_Y,
+    E_Z,
+    M_ENERGY,
+    M_FINAL,
+    M_IAE,
+    M_ISE,
+    M_ITAE,
+    M_MAXABS,
+    M_PEAK_POWER,
+    M_SS,
+    M_SS_DURATION,
+    N_SS,
+    N_TRACK,
+    NSR,
+)
+from ..references.base import REF_POS, REF_YAW
+from .contracts import (
+    DG_PHI_R,
+    DG_THETA_R,
+    NDIAG,
+    NMEAS,
+    NSENS,
+    NT,
+    NXH,
+    T_EUL,
+    T_EUL_RATE,
+    T_POS,
+    T_POWER,
+    T_RATE,
+    T_SPF,
+    T_VEL,
+)
+from .metrics_stage import MS_POWER_PREV, NEE, NMS
+
+__all__ = [
+    "NLF",
+    "NLI",
+    "lane_arrays",
+    "make_loaders",
+    "make_truth_lane",
+    "tracking_lane",
+    "wrap_fast",
+]
+
+_INLINE: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
+                           "_nrt": False}  # fmt: skip
+
+# per-lane scalars lf (vb, NLF)
+LF_ACTIVE = 0  # 1 while the run is simulated (0: padded lane, or stopped after divergence)
+LF_FAULTED = 1
+LF_MIX = 2  # mixer in use: 0 healthy, 1 fault (after a re-allocation)
+LF_ROW = 3  # next history row
+LF_T1 = 4  # end time of the last step [s]
+LF_DIVERGED = 5
+NLF = 6
+
+# per-lane integers li (vb, NLI): the run's step counts and the next step of each periodic
+# stage (counters instead of an integer division per lane and step)
+LI_CTRL = 0  # simulation steps per controller sample
+LI_NEXT_CTRL = 1  # next step with a controller sample
+LI_SAMPLE = 2  # index of the next controller sample
+LI_MEAS = 3  # simulation steps per ideal measurement
+LI_NEXT_MEAS = 4  # next step with an ideal measurement
+LI_DA = 5  # actuator delay [steps]
+LI_STRIDE = 6  # history stride [steps]
+LI_NEXT_HIST = 7  # next value of step + 1 with a history row
+LI_NEV = 8  # step events of the run (step-response metrics)
+LI_KSS = 9  # first step of the steady-state window
+LI_NROT = 10  # rotors of the vehicle
+LI_MOTOR = 11  # 1 with the first-order motor model
+NLI = 12
+
+_TWO_PI = 2.0 * math.pi
+
+
+@numba.njit(**_INLINE)
+def wrap_fast(a):
+    """:func:`mfcbench.angles.wrap_angle` ((a + pi) mod 2 pi - pi, Python's float modulo),
+    bit for bit: for a + pi in [-2 pi, 2 pi) the modulo is a + pi or a + pi + 2 pi (fmod is
+    exact there and Python's modulo adds the divisor to a negative remainder); elsewhere the
+    modulo itself."""
+    x = a + math.pi
+    if x >= 0.0 and x < _TWO_PI:
+        m = x
+    elif x < 0.0 and x >= -_TWO_PI:
+        m = x + _TWO_PI
+    else:
+        m = x % _TWO_PI
+    return m - math.pi
+
+
+def make_loaders(nr: int, vb: int) -> tuple[Any, Any]:
+    """(load_rotors, load_params): copy a run's rotor table and plant vector into lane j of the
+    block scratch (rows of :func:`mfcbench.dynamics.batch.scratch_layout`)."""
+    s_p = bk.scratch_layout(nr)[3]
+    s_r = bk.scratch_layout(nr)[4]
+
+    @numba.njit(**_INLINE)
+    def load_rotors(s, j, rot_b, n):
+        """Rotor table rows of lane j from rot_b (nmax, NRC) (as dynamics.batch_run.pack_batch)."""
+        for i in range(nr):
+            live = i < n
+            s[(s_r + i * bk.NBR + bk.BR_X) * vb + j] = rot_b[i, ix.R_X] if live else 0.0
+            s[(s_r + i * bk.NBR + bk.BR_Y) * vb + j] = rot_b[i, ix.R_Y] if live else 0.0
+            s[(s_r + i * bk.NBR + bk.BR_SPIN) * vb + j] = rot_b[i, ix.R_SPIN] if live else 0.0
+            s[(s_r + i * bk.NBR + bk.BR_B) * vb + j] = rot_b[i, ix.R_B] if live else 0.0
+            s[(s_r + i * bk.NBR + bk.BR_D) * vb + j] = rot_b[i, ix.R_D] if live else 0.0
+            s[(s_r + i * bk.NBR + bk.BR_ACTIVE) * vb + j] = 1.0 if live else 0.0
+
+    @numba.njit(**_INLINE)
+    def load_params(s, j, pb):
+        """Parameter rows (dynamics.batch BP_*) of lane j from the plant vector pb (NP,)."""
+        flags = int(pb[ix.P_FLAGS])
+        motor = 1.0 if flags & ix.EFFECT_MOTOR else 0.0
+        q = s_p * vb + j
+        s[q + bk.BP_MASS * vb] = pb[ix.P_MASS]
+        s[q + bk.BP_IX * vb] = pb[ix.P_IX]
+        s[q + (bk.BP_IX + 1) * vb] = pb[ix.P_IY]
+        s[q + (bk.BP_IX + 2) * vb] = pb[ix.P_IZ]
+        s[q + bk.BP_JR * vb] = pb[ix.P_JR]
+        s[q + bk.BP_G * vb] = pb[ix.P_G]
+        s[q + bk.BP_TAU * vb] = pb[ix.P_TAU] if motor > 0.5 else 1.0
+        s[q + bk.BP_KH * vb] = pb[ix.P_KH]
+        s[q + (bk.BP_KH + 1) * vb] = pb[ix.P_KZ]
+        s[q + (bk.BP_KH + 2) * vb] = pb[ix.P_KLIFT]
+        s[q + (bk.BP_KH + 3) * vb] = pb[ix.P_KFLAP]
+        s[q + (bk.BP_KH + 4) * vb] = pb[ix.P_KR]
+        s[q + bk.BP_CDA * vb] = pb[ix.P_CDA_X]
+        s[q + (bk.BP_CDA + 1) * vb] = pb[ix.P_CDA_Y]
+        s[q + (bk.BP_CDA + 2) * vb] = pb[ix.P_CDA_Z]
+        s[q + bk.BP_RHO * vb] = pb[ix.P_RHO]
+        s[q + bk.BP_WMIN * vb] = pb[ix.P_OMEGA_MIN]
+        s[q + bk.BP_WMAX * vb] = pb[ix.P_OMEGA_MAX]
+        s[q + bk.BP_ON * vb] = 1.0 if flags & ix.EFFECT_HUB_FORCE else 0.0
+        s[q + (bk.BP_ON + 1) * vb] = 1.0 if flags & ix.EFFECT_HUB_MOMENT else 0.0
+        s[q + (bk.BP_ON + 2) * vb] = 1.0 if flags & ix.EFFECT_AXIAL_DRAG else 0.0
+        s[q + (bk.BP_ON + 3) * vb] = 1.0 if flags & ix.EFFECT_TRANSLATIONAL_LIFT else 0.0
+        s[q + (bk.BP_ON + 4) * vb] = 1.0 if flags & ix.EFFECT_FLAPPING else 0.0
+        s[q + (bk.BP_ON + 5) * vb] = 1.0 if flags & ix.EFFECT_ROLLING_MOMENT else 0.0
+        s[q + bk.BP_GYRO * vb] = 1.0 if flags & ix.EFFECT_GYRO else 0.0
+        s[q + bk.BP_DRAG * vb] = 1.0 if flags & ix.EFFECT_FRAME_DRAG else 0.0
+        s[q + bk.BP_MOTOR * vb] = motor
+
+    return load_rotors, load_params
+
+
+def make_truth_lane(nr: int, vb: int) -> Any:
+    """``truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor) -> finite``: plant_truth of
+    the full model for lane j of the block scratch s (state rows at ``s_x``): truth (NT,) slots
+    T_POS .. T_SPF and T_POWER [W], rotor (nr,) the rotor speeds that act [rad/s]; False when
+    the state holds a non-finite value."""
+    s_x = bk.scratch_layout(nr)[0]
+    nx = ix.NX_BODY + nr
+
+    @numba.njit(**_INLINE)
+    def truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor):
+        q = s_x * vb + j
+        for k in range(3):
+            truth[T_POS + k] = s[q + (ix.X_POS + k) * vb]
+            truth[T_VEL + k] = s[q + (ix.X_VEL + k) * vb]
+            truth[T_RATE + k] = s[q + (ix.X_RATE + k) * vb]
+        phi, theta, psi = quat_to_euler(
+            s[q + ix.X_QUAT * vb],
+            s[q + (ix.X_QUAT + 1) * vb],
+            s[q + (ix.X_QUAT + 2) * vb],
+            s[q + (ix.X_QUAT + 3) * vb],
+        )
+        d1, d2, d3 = euler_rates(phi, theta, truth[T_RATE], truth[T_RATE + 1], truth[T_RATE + 2])
+        truth[T_EUL_RATE] = d1
+        truth[T_EUL_RATE + 1] = d2
+        truth[T_EUL_RATE + 2] = d3
+        truth[T_EUL] = phi
+        truth[T_EUL + 1] = theta
+        truth[T_EUL + 2] = psi
+        for k in range(3):
+            truth[T_SPF + k] = 0.0
+        pw = 0.0
+        for i in range(n):
+            w = s[q + (ix.X_OMEGA + i) * vb] if motor else omega_in[i]
+            rotor[i] = w
+            pw += rot_b[i, ix.R_D] * w * w * abs(w)
+        for i in range(n, nr):
+            rotor[i] = 0.0
+        truth[T_POWER] = pw
+        finite = True
+        for k in range(nx):
+            if not math.isfinite(s[q + k * vb]):
+                finite = False
+        return finite
+
+    return truth_lane
+
+
+@numba.njit(**_INLINE)
+def tracking_lane(metrics, b, ms, truth, ref, i, diag, e, e_prev, dt, t0, t1, in_window):
+    """true_state_metrics' tracking errors at reference row i, power and energy, the
+    steady-state window (``in_window``) and the whole-run trapezoids on [t0, t1] [s] (e_prev
+    takes e): the operations of metrics_stage.tracking_errors, power_metrics,
+    accumulate_window and accumulate_tracking, in their order."""
+    ex = ref[i, REF_POS] - truth[T_POS]
+    ey = ref[i, REF_POS + 1] - truth[T_POS + 1]
+    ez = ref[i, REF_POS + 2] - truth[T_POS + 2]
+    e[E_X] = ex
+    e[E_Y] = ey
+    e[E_Z] = ez
+    e[E_PSI] = wrap_fast(ref[i, REF_YAW] - truth[T_EUL + 2])
+    e[E_POS] = math.sqrt(ex * ex + ey * ey + ez * ez)
+    e[E_PHI] = diag[DG_PHI_R] - truth[T_EUL]
+    e[E_THETA] = diag[DG_THETA_R] - truth[T_EUL + 1]
+    pw = truth[T_POWER]
+    metrics[b, M_ENERGY] += 0.5 * dt * (pw + ms[MS_POWER_PREV])
+    ms[MS_POWER_PREV] = pw
+    if pw > metrics[b, M_PEAK_POWER]:
+        metrics[b, M_PEAK_POWER] = pw
+    half = 0.5 * (t1 - t0)
+    if in_window:
+        for c in range(7):
+            base = M_SS + c * N_SS
+            a0 = abs(e_prev[c])
+            a1 = abs(e[c])
+            metrics[b, base] += half * (e_prev[c] * e_prev[c] + e[c] * e[c])
+            metrics[b, base + 1] += half * (a0 + a1)
+            metrics[b, base + 2] += half * (t0 * a0 + t1 * a1)
+            if max(a0, a1) > metrics[b, base + 3]:
+                metrics[b, base + 3] = max(a0, a1)
+        metrics[b, M_SS_DURATION] += t1 - t0
+    for c in range(7):
+        base = c * N_TRACK
+        a0 = abs(e_prev[c])
+        a1 = abs(e[c])
+        metrics[b, base + M_ISE] += half * (e_prev[c] * e_prev[c] + e[c] * e[c])
+        metrics[b, base + M_IAE] += half * (a0 + a1)
+        metrics[b, base + M_ITAE] += half * (t0 * a0 + t1 * a1)
+        if max(a0, a1) > metrics[b, base + M_MAXABS]:
+            metrics[b, base + M_MAXABS] = max(a0, a1)
+        metrics[b, base + M_FINAL] = a1
+        e_prev[c] = e[c]
+
+
+def lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd: int) -> list:
+    """The per-lane stage arrays of one block (leading dimension vb), in the block kernel's
+    order."""
+    ncmd = max(nmax, 4)
+    z = np.zeros
+    return [
+        z((vb, NLF)),
+        np.zeros((vb, NLI), dtype=np.int64),
+        z((vb, nx)),
+        z((vb, nx)),
+        z((vb, NT)),
+        z((vb, nmax)),
+        z((vb, NMEAS)),
+        z((vb, NSENS)),
+        z((vb, NSENS)),
+        z((vb, NXH)),
+        z((vb, ncmd)),
+        z((vb, NDIAG)),
+        z((vb, nmax)),
+        z((vb, nmax)),
+        z((vb, nmax)),
+        z((vb, nmax)),
+        z((vb, 4)),
+        z((vb, 4)),
+        z((vb, 4, nmax)),
+        z((vb, 6, NCS)),
+        z((vb, 1)),
+        z((vb, 6, nw)),
+        z((vb, 6, nw)),
+        z((vb, 6, nw)),
+        z((vb, 3)),
+        z((vb, depth, nmax)),
+        z((vb, 7)),
+        z((vb, 7)),
+        z((vb, NMS)),
+        z((vb, NEE)),
+        z((vb, 3)),
+        z((vb, max(nev, 1), NSR)),
+        z((vb, nd)),
+    ]
