@@ -12,8 +12,8 @@ import pytest
 
 from mfcbench import Effects, Plant, make_airframe
 from mfcbench.estimation.config import EstimatorConfig
-from mfcbench.metrics import M_DIVERGED
-from mfcbench.references import Circle, Trajectory3D, YawRate
+from mfcbench.metrics import M_DIVERGED, M_HAS_STEP, M_SAT_FRACTION, M_SS_DURATION
+from mfcbench.references import Circle, SmoothStep, Trajectory3D, YawRate
 from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
 from mfcbench.sim.vector_loop import simulate_runs_vector, vector_support
 
@@ -33,7 +33,9 @@ def _wind(speed: float, k: int) -> np.ndarray:
 
 def _specs() -> list[RunSpec]:
     """PID and SMC-MFC on the healthy X4, wind off and a constant wind; one SMC-MFC run with a
-    rotor losing 30 % at 0.3 s (re-allocated) and one with an actuator delay."""
+    rotor losing 30 % at 0.3 s (re-allocated), one with an actuator delay, and one PID run on a
+    fast 3 m step (the allocation saturates: the full allocation after the unsaturated fast
+    path; step-response metrics; a steady-state window from 0.4 s)."""
     out = []
     for kind in ("pid", "smc_mfc"):
         cfg = controller(kind)
@@ -45,6 +47,9 @@ def _specs() -> list[RunSpec]:
         dataclasses.replace(base, fault_time_s=0.3, fault_effectiveness=(0.7, 1.0, 1.0, 1.0))
     )
     out.append(dataclasses.replace(base, actuator_delay_s=0.002))
+    step = Trajectory3D(SmoothStep((0, 0, 2), (3, -2, 4), 0.05, 0.25), YawRate(0.3))
+    pid = out[0]
+    out.append(dataclasses.replace(pid, reference=step, steady_state_from_s=0.4))
     return out
 
 
@@ -66,6 +71,10 @@ def test_equals_the_staged_loop_bit_for_bit(staged: list[RunResult]) -> None:
     for s, a, b in zip(specs, staged, vec, strict=True):
         assert a.metrics[M_DIVERGED] == 0.0
         assert _same(a, b), (s.controller.kind, s.fault_time_s, s.actuator_delay_s)
+    # the step run exercises the saturated allocation, step events and the window
+    last = staged[-1].metrics
+    assert 0.0 < last[M_SAT_FRACTION] < 1.0
+    assert last[M_HAS_STEP] == 1.0 and last[M_SS_DURATION] > 0.0
 
 
 def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) -> None:

@@ -72,6 +72,7 @@ from .contracts import (
     L_REALLOC,
     L_SMALL_ANGLE,
     L_T_FAULT,
+    LEVEL_U,
     NXH,
     S_POS,
     T_EUL,
@@ -208,6 +209,8 @@ def _make(nr: int, vb: int) -> Any:
                 li[j, vs.LI_KSS] = int(mplan[b, MP_K_SS])
                 li[j, vs.LI_NROT] = n
                 li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
+                li[j, vs.LI_NULL0] = vs.null_is_zero(null[b, 0])
+                li[j, vs.LI_NULL0 + 1] = vs.null_is_zero(null[b, 1])
                 uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
                 for i in range(nr):
                     omega_in[j, i] = omega_hold[j, i]
@@ -308,19 +311,28 @@ def _make(nr: int, vb: int) -> Any:
                         if lf[j, LF_FAULTED] > 0.5 and lim[b, L_REALLOC] > 0.5:
                             lf[j, LF_MIX] = 1.0
                         mix = int(lf[j, LF_MIX])
-                        saturated = allocation_stage(
-                            level,
-                            cj,
-                            pinv[b, mix],
-                            null[b, mix],
-                            null3[b, mix],
-                            theta[b, mix],
-                            sig_lo[b, mix],
-                            sig_hi[b, mix],
-                            alloc_work[j],
-                            omega_cmd[j],
-                            u_applied[j],
-                        )
+                        fast = -1
+                        if level == LEVEL_U and li[j, vs.LI_NULL0 + mix] == 1:
+                            fast = vs.allocation_lane(
+                                cj, pinv[b, mix], null[b, mix], theta[b, mix], sig_lo[b, mix],
+                                sig_hi[b, mix], omega_cmd[j], u_applied[j],
+                            )  # fmt: skip
+                        if fast >= 0:
+                            saturated = fast == 0
+                        else:
+                            saturated = allocation_stage(
+                                level,
+                                cj,
+                                pinv[b, mix],
+                                null[b, mix],
+                                null3[b, mix],
+                                theta[b, mix],
+                                sig_lo[b, mix],
+                                sig_hi[b, mix],
+                                alloc_work[j],
+                                omega_cmd[j],
+                                u_applied[j],
+                            )
                         control_metrics(
                             out_metrics,
                             b,

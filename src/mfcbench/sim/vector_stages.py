@@ -9,6 +9,9 @@ bit for bit:
 - :func:`make_truth_lane` -> ``truth_lane``: :func:`mfcbench.dynamics.plant_stage.plant_truth`
   (full model, eq. 1 Euler angles from the quaternion, eq. 3 Euler rates, rotor power) of lane j,
   reading the state rows of the block scratch (no copy of the state into a per-lane vector);
+- :func:`allocation_lane`: the allocation stage (eq. 18) when nothing saturates on a mixer
+  without null space (the caller runs :func:`mfcbench.airframe.allocation.allocation_stage`
+  otherwise);
 - :func:`tracking_lane`: :func:`mfcbench.sim.metrics_stage.true_state_metrics` without the
   step-response part (the caller runs it when the run has step events), with the yaw error
   wrapped by :func:`wrap_fast` (the value of :func:`mfcbench.angles.wrap_angle`, without the
@@ -73,9 +76,11 @@ from .metrics_stage import MS_POWER_PREV, NEE, NMS
 __all__ = [
     "NLF",
     "NLI",
+    "allocation_lane",
     "lane_arrays",
     "make_loaders",
     "make_truth_lane",
+    "null_is_zero",
     "tracking_lane",
     "wrap_fast",
 ]
@@ -106,7 +111,8 @@ LI_NEV = 8  # step events of the run (step-response metrics)
 LI_KSS = 9  # first step of the steady-state window
 LI_NROT = 10  # rotors of the vehicle
 LI_MOTOR = 11  # 1 with the first-order motor model
-NLI = 12
+LI_NULL0 = 12  # 1 when the healthy mixer has no null space (allocation_lane applies), 13: fault
+NLI = 14
 
 _TWO_PI = 2.0 * math.pi
 
@@ -315,3 +321,47 @@ def lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd: 
         z((vb, max(nev, 1), NSR)),
         z((vb, nd)),
     ]
+
+
+@numba.njit(**_INLINE)
+def null_is_zero(null):
+    """1 when the null-space basis (n, k) of a mixer is all zeros (no redundant direction:
+    a quadrotor, healthy or with weakened rotors), else 0."""
+    for i in range(null.shape[0]):
+        for j in range(null.shape[1]):
+            if null[i, j] != 0.0:
+                return 0
+    return 1
+
+
+@numba.njit(**_INLINE)
+def allocation_lane(cmd, pinv, null, theta, lo, hi, omega_cmd, u_applied):
+    """:func:`mfcbench.airframe.allocation.allocation_stage` at LEVEL_U for a mixer whose null
+    space is all zeros, when the exact solution of eq. (18) is within the limits (the common,
+    unsaturated case): omega_cmd = sqrt(Theta^+ u) and u_applied = Theta omega_cmd^2, with
+    allocate_into's operations (its null-space pass adds z null = +0.0 to each Omega^2).
+    Returns 1 (not saturated), 0 (saturated: same outputs), or -1 when the exact solution
+    leaves the limits, outputs untouched (the caller then runs allocation_stage)."""
+    n = pinv.shape[0]
+    nk = null.shape[1]
+    for i in range(n):
+        v = pinv[i, 0] * cmd[0] + pinv[i, 1] * cmd[1] + pinv[i, 2] * cmd[2] + pinv[i, 3] * cmd[3]
+        if nk > 0:
+            v += 0.0
+        if v < lo[i] - 1e-9 * hi[i] or v > hi[i] * (1 + 1e-12):
+            return -1
+    for i in range(n):
+        v = pinv[i, 0] * cmd[0] + pinv[i, 1] * cmd[1] + pinv[i, 2] * cmd[2] + pinv[i, 3] * cmd[3]
+        if nk > 0:
+            v += 0.0
+        omega_cmd[i] = np.sqrt(min(max(v, lo[i]), hi[i]))
+    nmax = omega_cmd.shape[0]
+    saturated = 0
+    for k in range(4):
+        ua = 0.0
+        for i in range(nmax):
+            ua += theta[k, i] * omega_cmd[i] * omega_cmd[i]
+        if abs(ua - cmd[k]) > 1e-6 * (abs(cmd[k]) + 1e-3 * (k == 0) + 1e-6):
+            saturated = 1
+        u_applied[k] = ua
+    return 1 - saturated
