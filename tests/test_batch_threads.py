@@ -83,3 +83,35 @@ def test_results_do_not_depend_on_threads_chunks_or_the_batch() -> None:
 def test_threads_must_be_a_positive_count() -> None:
     with pytest.raises(ValueError, match="threads"):
         simulate_runs(_specs()[:1], threads=0)
+
+
+def _packed(specs: list[RunSpec]) -> tuple[object, ...]:
+    """The loop's arguments simulate_runs packs for ``specs`` (no simulation)."""
+    captured: list[tuple[object, ...]] = []
+    simulate_runs(specs, threads=1, loop=lambda *a: captured.append(a))
+    return captured[0]
+
+
+def test_a_runs_packed_arrays_do_not_depend_on_the_other_runs() -> None:
+    """simulate_runs packs what runs share (mixers, start state, sensing rows, step events)
+    once per distinct object: each run's rows of every array equal those of the run packed
+    beside one other run only (an X6, so that the rotor padding is the same)."""
+    specs = _specs()
+    base = specs[4]
+    specs += [
+        replace(base, fault_time_s=0.3, fault_effectiveness=(0.7, 1.0, 1.0, 1.0)),
+        replace(base, fault_time_s=0.2, fault_effectiveness=(1.0, 0.5, 1.0, 1.0), seed=2),
+        replace(base, seed=4),  # shares everything with specs[4] but the seed
+        replace(base, reference=Trajectory3D(Circle((1, 0, 3), 1.0, 8.0), YawRate(0.5))),
+    ]
+    x6 = specs[2]
+    whole = _packed(specs)
+    for b, s in enumerate(specs):
+        alone = _packed([s, x6])
+        for k, (a, w) in enumerate(zip(alone[:25], whole[:25], strict=True)):
+            if k == 13:  # the sampled references, by ref_id
+                assert isinstance(a, np.ndarray) and isinstance(w, np.ndarray)
+                assert np.array_equal(a[alone[14][0]], w[whole[14][b]])
+            elif k != 14:
+                assert isinstance(a, np.ndarray) and isinstance(w, np.ndarray)
+                assert np.array_equal(a[0], w[b], equal_nan=True), (b, k)

@@ -141,12 +141,16 @@ def simulate_batch(
     specs = [build_spec(scenario, t) for t in tasks]
     # one thread per batch: the executor runs batches side by side (threads or processes)
     results = simulate_runs(specs, threads=1)
+    # a result's history is a view of the batch's array: a few kept ones are copied so that
+    # they do not hold all of it
+    every = all(keep_history)
     return BatchOutput(
         batch_index=batch_index,
         run_ids=[t.run_id for t in tasks],
         metrics=[r.metrics.tolist() for r in results],
         histories=[
-            r.history if keep else None for r, keep in zip(results, keep_history, strict=True)
+            (r.history if every else r.history.copy()) if keep else None
+            for r, keep in zip(results, keep_history, strict=True)
         ],
         seconds=time.perf_counter() - t0,
         failures=[r.failure for r in results],

@@ -289,6 +289,9 @@ def simulate_runs(
     seeds = np.zeros(nb, dtype=np.int64)
     lim = np.zeros((nb, C.NL))
     plant_cache: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+    x0_cache: dict[tuple[int, int], NDArray[np.float64]] = {}
+    mixer_rows: dict[tuple[int, int], list[int]] = {}
+    sensing_cache: dict[tuple[Any, ...], tuple[NDArray[np.float64], ...]] = {}
     ctrl_cache: dict[tuple[int, int, int, float], tuple[NDArray[np.float64], ...]] = {}
     for b, s in enumerate(specs):
         a = s.plant.airframe
@@ -312,23 +315,27 @@ def simulate_runs(
             ref_cache[key] = len(ref_arrays)
             ref_arrays.append(_sampled_reference(s))
         ref_id[b] = ref_cache[key]
-        r0 = ref_arrays[ref_id[b]][0]
         if s.x0 is None:
-            x = initial_state(
-                s.plant, position=r0[REF_POS : REF_POS + 3], euler=(0.0, 0.0, r0[REF_YAW])
-            )
+            # the same plant and reference give the same start (runs share both)
+            xkey = (id(s.plant), int(ref_id[b]))
+            if xkey not in x0_cache:
+                r0 = ref_arrays[ref_id[b]][0]
+                x0_cache[xkey] = initial_state(
+                    s.plant, position=r0[REF_POS : REF_POS + 3], euler=(0.0, 0.0, r0[REF_YAW])
+                )
+            x = x0_cache[xkey]
         else:
             x = np.asarray(s.x0, float)
         x0[b, : x.shape[0]] = x
         nominal = s.nominal or a
         healthy, faulty = mixers[b]
-        max_thrust = float(np.sum(healthy.theta[0]) * nominal.omega_max_rad_s**2)
         cascade_cfg = s.controller
         if isinstance(cascade_cfg, PluginControllerConfig):
             cascade_cfg = cascade_cfg.inner_config()
         # keyed by the run's own (live) objects; a plug-in's inner configuration is made anew
         ckey = (id(s.controller), id(nominal), id(s.plant), s.dt_s)
         if ckey not in ctrl_cache:
+            max_thrust = float(np.sum(healthy.theta[0]) * nominal.omega_max_rad_s**2)
             ctrl_cache[ckey] = pack_controller(
                 cascade_cfg,
                 s.dt_s,
@@ -340,17 +347,22 @@ def simulate_runs(
                 motor_tau_s=nominal_motor_tau(s.plant, nominal),
             )
         gains[b], opts[b], alg[b] = ctrl_cache[ckey]
-        for k, mx in enumerate((healthy, faulty)):
-            nn = mx.pinv.shape[0]
-            pinv[b, k, :nn] = mx.pinv
-            theta[b, k, :, :nn] = mx.theta
-            null[b, k, :nn, : mx.null.shape[1]] = mx.null
-            null3[b, k, :nn, : mx.null3.shape[1]] = mx.null3
-            # each mixer's own bounds on Omega^2: after a re-allocation the failed rotor's
-            # lower bound is 0 (with the healthy bounds, Omega_min > 0 made every allocation
-            # infeasible and fall back to the degraded priorities)
-            sig_lo[b, k, :nn] = mx.sigma_lo
-            sig_hi[b, k, :nn] = mx.sigma_hi
+        mkey = (id(healthy), id(faulty))
+        if mkey in mixer_rows:
+            mixer_rows[mkey].append(b)  # the rows of the first such run, copied below
+        else:
+            mixer_rows[mkey] = [b]
+            for k, mx in enumerate((healthy, faulty)):
+                nn = mx.pinv.shape[0]
+                pinv[b, k, :nn] = mx.pinv
+                theta[b, k, :, :nn] = mx.theta
+                null[b, k, :nn, : mx.null.shape[1]] = mx.null
+                null3[b, k, :nn, : mx.null3.shape[1]] = mx.null3
+                # each mixer's own bounds on Omega^2: after a re-allocation the failed rotor's
+                # lower bound is 0 (with the healthy bounds, Omega_min > 0 made every allocation
+                # infeasible and fall back to the degraded priorities)
+                sig_lo[b, k, :nn] = mx.sigma_lo
+                sig_hi[b, k, :nn] = mx.sigma_hi
         if s.dist is not None:
             d = np.asarray(s.dist, float)
             kk = min(d.shape[0], ctrl_samples)
@@ -359,7 +371,16 @@ def simulate_runs(
             noise_std[b] = s.noise_std
         if s.noise_bias is not None:
             noise_bias[b] = s.noise_bias
-        _pack_sensing(s, sp[b], ep[b], lim[b])
+        # lim[b] is still zero here: _pack_sensing's row is the run's row so far; with
+        # estimation: ideal it reads no sensor and no other estimator setting
+        ideal = s.estimation.kind == "ideal"
+        skey = (0 if ideal else id(s.estimation), 0 if ideal else id(s.sensors), s.dt_s,
+                s.ctrl_steps, s.plant.model, s.plant.gravity)  # fmt: skip
+        if skey not in sensing_cache:
+            srows = (np.zeros(SL.NSP), np.zeros(EL.NEP), np.zeros(C.NL))
+            _pack_sensing(s, *srows)
+            sensing_cache[skey] = srows
+        sp[b], ep[b], lim[b] = sensing_cache[skey]
         seeds[b] = s.seed % (2**32)
         lim[b, C.L_DT] = s.dt_s
         lim[b, C.L_NSTEPS] = n_steps
@@ -381,12 +402,24 @@ def simulate_runs(
             if s.estimation.kind != "ideal":
                 raise ValueError("the exact differentiator (an oracle) needs estimation: ideal")
             lim[b, C.L_NEED] = int(lim[b, C.L_NEED]) | C.NEED_ACC
-    events = [step_events(s.reference, s.duration_s) for s in specs]
+    for same in mixer_rows.values():
+        if len(same) > 1:
+            for arr in (pinv, theta, null, null3, sig_lo, sig_hi):
+                arr[same[1:]] = arr[same[0]]
+    # step events and the default steady-state window: once per reference object
+    ev_cache: dict[tuple[int, float], tuple[NDArray[np.float64], float]] = {}
+    for s in specs:
+        if (id(s.reference), s.duration_s) not in ev_cache:
+            ev_cache[id(s.reference), s.duration_s] = (
+                step_events(s.reference, s.duration_s),
+                default_steady_state_from(s.reference, s.duration_s),
+            )
+    events = [ev_cache[id(s.reference), s.duration_s][0] for s in specs]
     mplan = np.zeros((nb, NMP_FIXED + max(e.shape[0] for e in events) * NSE))
     for b, s in enumerate(specs):
         t_ss = s.steady_state_from_s
         if t_ss is None:
-            t_ss = default_steady_state_from(s.reference, s.duration_s)
+            t_ss = ev_cache[id(s.reference), s.duration_s][1]
         mplan[b, MP_K_SS] = min(round(t_ss / s.dt_s), n_steps - 1)
         mplan[b, MP_BAND] = s.settling_band
         mplan[b, MP_NEV] = events[b].shape[0]
@@ -446,13 +479,13 @@ def simulate_runs(
         ),
     )
     reasons = _failure_reasons(specs, plugs, out_status, out_metrics, caught)
+    # each result holds views of its own rows of the batch's arrays (disjoint runs, no copy:
+    # copying every history cost about 15 ns per vehicle-step of a 1 kHz batch)
     results = []
     for b, s in enumerate(specs):
         n = s.plant.airframe.n_rotors
         h = out_hist[b, : n_steps // s.history_stride + 1, : C.NH_FIXED + n]
-        results.append(
-            RunResult(spec=s, metrics=out_metrics[b].copy(), history=h.copy(), failure=reasons[b])
-        )
+        results.append(RunResult(spec=s, metrics=out_metrics[b], history=h, failure=reasons[b]))
     return results
 
 
