@@ -1,6 +1,7 @@
 """Whole `mfcbench run` commands, as a user types them: the six-controller 30 s study
 (benchmarks/study-6x30.yaml, the study of bench_study.py as a file) warm, and the shipped
-Monte Carlo study (scenarios/monte-carlo.yaml, 600 runs), each in a fresh process with the
+Monte Carlo study on the noisy ideal state (benchmarks/monte-carlo-600.yaml: the first case of
+scenarios/monte-carlo.yaml, 600 runs), each in a fresh process with the
 default executor. Wall time and the CPU time of the process (user + system, all threads: it
 does not depend on what else runs on the machine) beside the load average."""
 
@@ -16,7 +17,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 STUDY = os.path.join(HERE, "study-6x30.yaml")
-MONTE_CARLO = os.path.join(ROOT, "scenarios", "monte-carlo.yaml")
+MONTE_CARLO = os.path.join(HERE, "monte-carlo-600.yaml")
 STUDY_TARGET_S = 1.5
 MONTE_CARLO_TARGET_S = 10.0
 

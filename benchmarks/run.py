@@ -86,7 +86,7 @@ def command() -> None:
     r = bench_command.run()
     for key, what, target in (
         ("study", "`mfcbench run` of the same study (benchmarks/study-6x30.yaml)", "STUDY"),
-        ("monte_carlo", "`mfcbench run scenarios/monte-carlo.yaml` (600 runs)", "MONTE_CARLO"),
+        ("monte_carlo", "`mfcbench run benchmarks/monte-carlo-600.yaml` (600 runs)", "MONTE_CARLO"),
     ):
         f = r[key]
         print(

@@ -20,7 +20,7 @@ name: 'Airframe gallery: every Fig. 2 configuration with SMC-MFC (tuned by mfcbe
   tune, held-out samples)'
 seed: 2
 monte_carlo:
-  samples: 4
+  samples: 100
 controllers:
 - kind: pid
   name: PID
@@ -32,9 +32,9 @@ controllers:
   ref_filter_tau_s: 0.02
   rule_scale:
     bandwidth:
-      position: 2.486551112720951
-      attitude: 0.9247994571537063
-      yaw: 0.9133265480403798
+      position: 2.577432465963878
+      attitude: 1.2889745293541603
+      yaw: 0.7103595644641587
 - kind: ipid
   name: iPID
   dt_s: 0.005
@@ -46,13 +46,13 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 11
+    window: 9
   alpha: {}
   rule_scale:
     bandwidth:
-      position: 3.699465754505862
-      attitude: 1.2544078500999474
-      yaw: 0.4382275150641164
+      position: 3.3230481524430697
+      attitude: 1.0948619865176676
+      yaw: 1.1853872619491144
 - kind: rmfc
   name: R-MFC
   dt_s: 0.005
@@ -64,12 +64,12 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 11
+    window: 9
   rule_scale:
     bandwidth:
-      position: 3.699465754505862
-      attitude: 1.2544078500999474
-      yaw: 0.4382275150641164
+      position: 3.3230481524430697
+      attitude: 1.0948619865176676
+      yaw: 1.1853872619491144
 - kind: smc
   name: SMC
   dt_s: 0.005
@@ -105,17 +105,17 @@ controllers:
     window: 9
   rule_scale:
     bandwidth:
-      position: 3.2793443887422478
-      attitude: 0.6417174436733252
-      yaw: 1.6825788069903127
+      position: 3.1122664283711092
+      attitude: 0.8786703624008025
+      yaw: 2.6834078879407675
     ks:
-      position: 0.10288282226651586
-      attitude: 0.59206197096161
-      yaw: 0.24833149708726848
+      position: 0.07684044451458606
+      attitude: 2.9928996915649897
+      yaw: 0.08068538237811596
     boundary_layer:
-      position: 0.7698163126017382
-      attitude: 0.0551092574631624
-      yaw: 1.4605839273704821
+      position: 0.13378082128460556
+      attitude: 4.822841135545213
+      yaw: 5.210879779289749
 - kind: adrc
   name: ADRC
   dt_s: 0.005
@@ -126,11 +126,11 @@ controllers:
   ref_filter_tau_s: 0.02
   rule_scale:
     bandwidth:
-      position: 3.899349725917845
-      attitude: 1.1879763379143733
-      yaw: 2.7145828952201585
+      position: 3.853313251106483
+      attitude: 1.2748054154439392
+      yaw: 2.3524233060800817
     observer:
-      position: 1.7101316048194914
-      attitude: 0.3289997947818713
-      yaw: 0.9797821798359632
+      position: 1.8017950988738398
+      attitude: 0.2728917473831089
+      yaw: 0.5399029723052136
 tuning: null

@@ -36,6 +36,10 @@ controllers:
   - {name: SMC-MFC, kind: smc_mfc, dt_s: 0.005, estimator: *estimator}
   - {name: ADRC, kind: adrc, dt_s: 0.005}
 
+# realistic sensing (docs/sensing.md for the presets): one EKF for every controller
+sensors: {imu: {preset: icm42688}, position: {preset: vicon}, heading: {preset: mocap-yaw}}
+estimation: {kind: ekf}
+
 disturbances:
   wind:
     - {kind: constant, velocity_m_s: [1.0, 0.0, 0.0]}
@@ -73,7 +77,8 @@ cases:
 # one set for every airframe, each airframe keeping its own derived values scaled alike ("the
 # rule, tuned"). Trained on one layout of each parameter set and rotor count (X4 and H4 on the
 # OS4, X6 on the Firefly, V8 on the OS4 octo) on 2 turbulence samples; the tuned file
-# (airframe-gallery-tuned.yaml) judges every layout, 8 of them never seen, on 4 other samples.
+# (airframe-gallery-tuned.yaml) judges every layout, 8 of them never seen, on 100 other samples,
+# all on the EKF as trained.
 # Objective, budget and population as the other studies'.
 tuning:
   space: rule
@@ -84,7 +89,7 @@ tuning:
   budget: 96
   population: 12
   train: {cases: [X4, H4, X6, V8], samples: 2, seed: 11}
-  holdout: {samples: 4, seed: 2}
+  holdout: {samples: 100, seed: 2}
   seed: 0
 
 monte_carlo: {samples: 1}

@@ -28,11 +28,11 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 3.577617415716669
+      bandwidth_rad_s: 4.938511147802103
     attitude:
-      bandwidth_rad_s: 9.684347224924052
+      bandwidth_rad_s: 15.359506653724324
     yaw:
-      bandwidth_rad_s: 3.0277838901557197
+      bandwidth_rad_s: 2.2879839080839153
 - kind: ipid
   name: iPID
   dt_s: 0.005
@@ -44,15 +44,15 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 23
+    window: 19
   alpha: {}
   gains:
     position:
-      bandwidth_rad_s: 2.1297353071123175
+      bandwidth_rad_s: 2.6676110862767026
     attitude:
-      bandwidth_rad_s: 5.8008205474735
+      bandwidth_rad_s: 6.698246913101839
     yaw:
-      bandwidth_rad_s: 1.4010233365335336
+      bandwidth_rad_s: 1.07843204449471
 - kind: rmfc
   name: R-MFC
   dt_s: 0.005
@@ -64,14 +64,14 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 19
+    window: 21
   gains:
     position:
-      bandwidth_rad_s: 2.2348947341615095
+      bandwidth_rad_s: 2.596993410699369
     attitude:
-      bandwidth_rad_s: 5.8021064123586905
+      bandwidth_rad_s: 6.904992875519518
     yaw:
-      bandwidth_rad_s: 4.660986270936782
+      bandwidth_rad_s: 3.460637877541094
 - kind: smc
   name: SMC
   dt_s: 0.005
@@ -82,20 +82,20 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 3.686296969432055
+      bandwidth_rad_s: 5.2454627567873295
     attitude:
-      bandwidth_rad_s: 9.678437468192287
+      bandwidth_rad_s: 10.77332182517968
     yaw:
-      bandwidth_rad_s: 9.33071302943168
+      bandwidth_rad_s: 1.8232880882113758
   sliding:
     ks:
-      position: 0.07819992747266956
-      attitude: 3.0822086795028314
-      yaw: 0.8426354850588941
+      position: 0.2561828973449386
+      attitude: 0.1848109574074613
+      yaw: 0.022987002136915197
     boundary_layer:
-      position: 0.8356429695046231
-      attitude: 6.392386732359689
-      yaw: 3.2123787514362356
+      position: 1.4152033428807673
+      attitude: 0.1357856459077638
+      yaw: 0.7478987436743728
 - kind: smc_mfc
   name: SMC-MFC
   dt_s: 0.005
@@ -107,23 +107,23 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 23
+    window: 13
   gains:
     position:
-      bandwidth_rad_s: 0.712345906701615
+      bandwidth_rad_s: 1.9762516191918271
     attitude:
-      bandwidth_rad_s: 4.938529125645466
+      bandwidth_rad_s: 4.301621822660333
     yaw:
-      bandwidth_rad_s: 1.1244400616546077
+      bandwidth_rad_s: 4.140785268975114
   sliding:
     ks:
-      position: 3.1870930808593707
-      attitude: 2.26519856114875
-      yaw: 0.9468558436883872
+      position: 0.18195403659957124
+      attitude: 0.3440617724448945
+      yaw: 0.46752478782375734
     boundary_layer:
-      position: 0.5175238937379443
-      attitude: 0.8363056845381299
-      yaw: 2.297781601884161
+      position: 2.0060034646201537
+      attitude: 0.679900753736471
+      yaw: 2.362666023677389
 - kind: adrc
   name: ADRC
   dt_s: 0.005
@@ -134,14 +134,14 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 2.2970510851378982
+      bandwidth_rad_s: 2.779409304745111
     attitude:
-      bandwidth_rad_s: 8.65560669417637
+      bandwidth_rad_s: 10.714673946469638
     yaw:
-      bandwidth_rad_s: 1.9648239039217044
+      bandwidth_rad_s: 2.403919083361817
   observer:
     bandwidth_rad_s:
-      position: 27.32352650850769
-      attitude: 25.372479621746812
-      yaw: 195.62105363652427
+      position: 50.963448718210905
+      attitude: 112.19430739674847
+      yaw: 13.021085820360387
 tuning: null

@@ -43,11 +43,17 @@ disturbances:
 
 cases:
   - name: robustness
+  # the same samples on realistic sensing: every controller on one EKF estimate (IMU, motion
+  # capture and its yaw; docs/sensing.md), the state noise above replaced by the sensors'
+  - name: robustness, motion capture EKF
+    sensors: {imu: {preset: icm42688}, position: {preset: vicon}, heading: {preset: mocap-yaw}}
+    estimation: {kind: ekf}
 
 # The same tuning procedure as the paper study (`make tune STUDY=monte-carlo`, docs/tuning.md):
 # the same objective, budget, population and optimiser seed for every controller, trained on
-# 4 samples of seed 7; the tuned file (monte-carlo-tuned.yaml) flies the 100 samples of seed
-# 100 (600 runs, as before), none of which the tuning saw.
+# 4 samples of seed 7 of both cases (noisy ideal state and EKF: one gain set for both kinds of
+# sensing); the tuned file (monte-carlo-tuned.yaml) flies the 100 samples of seed 100 of each
+# case (1,200 runs), none of which the tuning saw.
 tuning:
   objective:
     metric: pos3d.rmse_ss

@@ -16,7 +16,7 @@ name: 'Rotor failure: hexa and octo with re-allocation (tuned by mfcbench tune, 
   samples)'
 seed: 3
 monte_carlo:
-  samples: 1
+  samples: 100
 controllers:
 - kind: pid
   name: PID
@@ -30,9 +30,9 @@ controllers:
     position:
       bandwidth_rad_s: 4.421903359456938
     attitude:
-      bandwidth_rad_s: 11.798410150201795
+      bandwidth_rad_s: 9.87240456914472
     yaw:
-      bandwidth_rad_s: 7.688227009965078
+      bandwidth_rad_s: 5.497967900487845
 - kind: ipid
   name: iPID
   dt_s: 0.005
@@ -44,15 +44,15 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 5
+    window: 7
   alpha: {}
   gains:
     position:
-      bandwidth_rad_s: 3.9612479143977337
+      bandwidth_rad_s: 4.071825507348376
     attitude:
-      bandwidth_rad_s: 4.815582794124896
+      bandwidth_rad_s: 8.653706101428414
     yaw:
-      bandwidth_rad_s: 1.4248249508574482
+      bandwidth_rad_s: 4.721291895049887
 - kind: rmfc
   name: R-MFC
   dt_s: 0.005
@@ -64,14 +64,14 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 5
+    window: 7
   gains:
     position:
-      bandwidth_rad_s: 3.9612479143977337
+      bandwidth_rad_s: 4.071825507348376
     attitude:
-      bandwidth_rad_s: 4.815582794124896
+      bandwidth_rad_s: 8.653706101428414
     yaw:
-      bandwidth_rad_s: 1.4248249508574482
+      bandwidth_rad_s: 4.721291895049887
 - kind: smc
   name: SMC
   dt_s: 0.005
@@ -107,23 +107,23 @@ controllers:
   estimator:
     input: delivered
     kind: algebraic
-    window: 9
+    window: 7
   gains:
     position:
-      bandwidth_rad_s: 3.9244250940491368
+      bandwidth_rad_s: 4.0247105159170955
     attitude:
-      bandwidth_rad_s: 6.223481127806749
+      bandwidth_rad_s: 5.91890316768191
     yaw:
-      bandwidth_rad_s: 5.3425755503910075
+      bandwidth_rad_s: 1.6141224318459293
   sliding:
     ks:
-      position: 2.861508830437741
-      attitude: 0.06620136106245139
-      yaw: 0.014796683182127492
+      position: 0.1503341657457595
+      attitude: 0.10060242370426478
+      yaw: 0.05868575470844799
     boundary_layer:
-      position: 5.690434967390454
-      attitude: 0.03906695000659942
-      yaw: 2.2393186135039156
+      position: 0.7864923249750838
+      attitude: 8.569444492560462
+      yaw: 0.9519371836880183
 - kind: adrc
   name: ADRC
   dt_s: 0.005
@@ -134,14 +134,14 @@ controllers:
   ref_filter_tau_s: 0.02
   gains:
     position:
-      bandwidth_rad_s: 4.398132439471191
+      bandwidth_rad_s: 4.142771038010823
     attitude:
-      bandwidth_rad_s: 8.090603315001434
+      bandwidth_rad_s: 11.622655489485993
     yaw:
-      bandwidth_rad_s: 1.4087728273868723
+      bandwidth_rad_s: 1.4807509436763386
   observer:
     bandwidth_rad_s:
       position: 79.32571642467425
-      attitude: 55.37879523886288
-      yaw: 3.5108199626482373
+      attitude: 256.15584009632244
+      yaw: 182.3251319580942
 tuning: null

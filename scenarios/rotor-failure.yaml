@@ -11,6 +11,8 @@ name: "Rotor failure: hexa and octo with re-allocation"
 description: >
   Rotor 1 fails at 8 s during a circle of radius 1 m at 2 m (period 12 s). Hexarotor with
   RotorS Firefly parameters, octorotors with OS4 parameters. Complete model, light turbulence.
+  Realistic sensing indoors: every controller flies on the same EKF estimate (IMU, motion
+  capture and its yaw).
 seed: 3
 
 airframe: {preset: X6, params: firefly}
@@ -37,6 +39,10 @@ controllers:
   - {name: SMC-MFC, kind: smc_mfc, dt_s: 0.005, estimator: *estimator}
   - {name: ADRC, kind: adrc, dt_s: 0.005}
 
+# realistic sensing (docs/sensing.md for the presets): one EKF for every controller
+sensors: {imu: {preset: icm42688}, position: {preset: vicon}, heading: {preset: mocap-yaw}}
+estimation: {kind: ekf}
+
 disturbances:
   wind: [{kind: dryden, intensity: light}]
   fault: {time_s: 8.0, rotor: 1, effectiveness: 0.0, reallocate: true}
@@ -52,7 +58,8 @@ cases:
 
 # The same tuning procedure as the paper study (`make tune STUDY=rotor-failure`,
 # docs/tuning.md), trained on 2 turbulence samples (seed 30) of every case; the tuned file
-# (rotor-failure-tuned.yaml) flies this study's own seed (3), which the tuning never saw. The
+# (rotor-failure-tuned.yaml) flies 100 samples of this study's own seed (3), which the tuning
+# never saw, on the EKF as trained. The
 # derived values the search starts from are those of the first case's airframe (the hexa).
 tuning:
   objective:
@@ -62,7 +69,7 @@ tuning:
   budget: 96
   population: 12
   train: {samples: 2, seed: 30}
-  holdout: {samples: 1, seed: 3}
+  holdout: {samples: 100, seed: 3}
   seed: 0
 
 monte_carlo: {samples: 1}
