@@ -70,13 +70,10 @@ nightly: $(STAMP)
 	done; exit $$status
 
 # Accept the current results as the new baselines (after a reviewed change): the manifest and
-# the metrics gzip-compressed (exact, read as they are by mfcbench compare; -n: no name or time
-# in the file, so the same metrics give the same bytes).
-baseline:
-	for s in $(STUDIES); do mkdir -p reports/$$s/baseline && \
-	  cp results/$$s/manifest.json reports/$$s/baseline/ && \
-	  gzip -9 -n -c results/$$s/metrics.csv > reports/$$s/baseline/metrics.csv.gz && \
-	  rm -f reports/$$s/baseline/metrics.csv || exit 1; done
+# the mean of every metric over the samples, gzip-compressed (`mfcbench baseline`: what
+# mfcbench compare reads of a baseline, exactly; with one sample, the metrics table itself).
+baseline: $(STAMP)
+	for s in $(STUDIES); do $(BIN)/mfcbench baseline results/$$s --out reports/$$s/baseline || exit 1; done
 
 # numba's on-disk cache does not see edits in a kernel's callees in other modules: clear it
 clean-cache:

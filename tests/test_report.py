@@ -28,6 +28,7 @@ from mfcbench.report import (
     format_comparison,
     format_table,
     wide_table,
+    write_baseline,
     write_html,
     write_pdf,
 )
@@ -219,6 +220,28 @@ def test_compare_with_its_gzipped_baseline_is_exact(results: Path, tmp_path: Pat
     (base / "metrics.csv.gz").write_bytes(b"\x1f\x8b\x08\x00garbage")
     with pytest.raises(CompareError, match=r"metrics\.csv\.gz: cannot read"):
         compare_runs(RunDir(base), RunDir(results))
+
+
+def test_the_baseline_of_means_compares_as_the_whole_table(results: Path, tmp_path: Path) -> None:
+    """`mfcbench baseline` keeps one mean per (case, controller, channel, metric) over the
+    samples, and every comparison against it (clean, or a regression) equals the comparison
+    against the per-sample table."""
+    base = tmp_path / "baseline"
+    write_baseline(RunDir(results), base)
+    assert sorted(p.name for p in base.iterdir()) == ["manifest.json", "metrics.csv.gz"]
+    full, kept = RunDir(results).metrics, RunDir(base).metrics
+    assert full["sample"].nunique() == 2 and set(kept["sample"]) == {0}
+    assert len(kept) == len(full.drop_duplicates(["case", "controller", "channel", "metric"]))
+    cand = _copy(results, tmp_path / "cand")
+    _scale_metric(cand, "pos3d", "ise", 1.10)
+    for other in (results, cand):
+        against_table = compare_runs(RunDir(results), RunDir(other)).frame()
+        against_means = compare_runs(RunDir(base), RunDir(other)).frame()
+        pd.testing.assert_frame_equal(against_means, against_table)
+    assert compare_runs(RunDir(base), RunDir(cand)).exit_code == 1
+    with pytest.raises(CompareError, match="no such results folder"):
+        write_baseline(RunDir(tmp_path / "nowhere"), tmp_path / "b2")
+    assert not (tmp_path / "b2").exists()
 
 
 def test_compare_flags_ten_percent_worse_ise(results: Path, tmp_path: Path) -> None:

@@ -683,5 +683,21 @@ def compare(
     raise typer.Exit(result.exit_code)
 
 
+@app.command()
+def baseline(
+    run_dir: Annotated[Path, typer.Argument(help="Results folder to accept as the baseline.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Baseline folder to write.")],
+) -> None:
+    """Write a results folder's baseline for `mfcbench compare`: its manifest and the mean
+    metrics over its samples (metrics.csv.gz)."""
+    from .report import CompareError, write_baseline
+    from .run.results import RunDir
+
+    try:
+        typer.echo(write_baseline(RunDir(run_dir), out))
+    except CompareError as exc:
+        raise fail(str(exc)) from None
+
+
 if __name__ == "__main__":
     app()

@@ -22,18 +22,27 @@ vocabulary, or one built from ``extends``), the recorded hashes are compared ins
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
 import pandas as pd
 
-from ..run.results import ResultsError, RunDir
+from ..run.results import METRIC_COLUMNS, ResultsError, RunDir, atomic_write
 from .data import ReportData, fmt_num, load
 
-__all__ = ["CompareError", "Comparison", "ComparisonRow", "compare_runs", "format_comparison"]
+__all__ = [
+    "CompareError",
+    "Comparison",
+    "ComparisonRow",
+    "compare_runs",
+    "format_comparison",
+    "write_baseline",
+]
 
 Status = Literal["better", "worse", "same", "new", "missing"]
 _SKIP = ("run.diverged_at_s",)
@@ -113,6 +122,26 @@ def _scenario_identity(data: ReportData) -> tuple[str, str]:
         except (ScenarioError, ValueError, TypeError, RecursionError):
             pass
     return "text", str(s["sha256"])
+
+
+def write_baseline(run_dir: RunDir, out: Path) -> Path:
+    """Write ``out/manifest.json`` and ``out/metrics.csv.gz``: what :func:`compare_runs` reads
+    of a baseline. A comparison uses the mean over the samples of every (case, controller,
+    channel, metric) (``_means``), so the baseline keeps those means, one row each, as sample 0
+    (NaN where every sample is NaN): a 100-sample study's baseline is a hundredth of its
+    metrics table and compares exactly as the table would; with one sample it is that table.
+    Gzip without a name or time, so the same metrics give the same bytes."""
+    data = _load(run_dir, "results")
+    keys = ["case", "controller", "channel", "metric"]
+    means = data.metrics.groupby(keys, sort=False)["value"].mean().reset_index()
+    means.insert(2, "sample", 0)
+    text = means[METRIC_COLUMNS].to_csv(index=False, float_format="%.17g", lineterminator="\n")
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out / "metrics.csv.gz", "wb") as fh:
+        fh.write(gzip.compress(text.encode("utf-8"), compresslevel=9, mtime=0))
+    (out / "metrics.csv").unlink(missing_ok=True)
+    shutil.copyfile(run_dir.path / "manifest.json", out / "manifest.json")
+    return out / "metrics.csv.gz"
 
 
 def metric_scales(means: dict[tuple[str, str, str], float]) -> dict[str, float]:

@@ -3,7 +3,7 @@
     <run dir>/
       manifest.json          schema version, versions, scenario text and hash, seeds, runs, timings
       metrics.csv            tidy: case, controller, sample, channel, metric, value
-                             (or metrics.csv.gz, the same text gzip-compressed: baselines)
+                             (or metrics.csv.gz, gzip-compressed: baselines)
       parts/<run_id>.json    per-run metric rows, written as each batch finishes (for --resume)
       histories/<run_id>.npz columnar time histories (one array per column, decimated)
 
