@@ -32,6 +32,7 @@ from mfcbench.sensors.config import (
     pack_sensors,
     ring_depth,
 )
+from mfcbench.sensors.rng import RNG_W, rng_seed
 from mfcbench.sensors.stage import sensors_init, sensors_step
 
 DT = 1e-3
@@ -48,13 +49,14 @@ def _stages(truth, dt, sp, ep, depth_s, depth_e, xinit, reps):  # type: ignore[n
     fresh = np.zeros(SL.NSENS)
     stamp = np.zeros(SL.NSENS)
     xhat = np.zeros(EL.NXH)
+    rng = np.zeros(RNG_W, dtype=np.uint32)
     acc = 0.0
     for _ in range(reps):
-        np.random.seed(1)  # noqa: NPY002 (numba: the run's MT19937)
-        sensors_init(sp, ss, ring, meas, fresh, stamp)
+        rng_seed(rng, 1)  # the run's MT19937
+        sensors_init(sp, ss, ring, meas, fresh, stamp, rng)
         estimator_init(ep, es, eb, xinit, xhat)
         for k in range(truth.shape[0]):
-            sensors_step(k, k * dt, truth[k], sp, ss, ring, meas, fresh, stamp)
+            sensors_step(k, k * dt, truth[k], sp, ss, ring, meas, fresh, stamp, rng)
             estimator_step(k, meas, fresh, stamp, ep, es, eb, xhat, k % OUT_EVERY == 0)
         acc += xhat[0]
     return acc

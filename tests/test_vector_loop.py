@@ -96,17 +96,32 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
         assert _same(res[lane], staged[3]), lane
 
 
+def test_noisy_runs_draw_their_own_sequence_in_any_lane() -> None:
+    """Ideal-measurement noise: each lane draws from its own generator seeded with its run's
+    seed, so a noisy run gives the staged loop's numbers whichever runs share its block (here
+    17 runs with different seeds in blocks of 16 and 1, on one thread and on two)."""
+    base = _specs()[1]
+    noisy = [
+        dataclasses.replace(base, noise_std=np.full(12, 0.002), seed=100 + i) for i in range(17)
+    ]
+    assert all(vector_support(s) is None for s in noisy)
+    staged_noisy = simulate_runs(noisy, threads=1)
+    assert not np.array_equal(staged_noisy[0].history, staged_noisy[1].history)
+    for threads in (1, 2):
+        vec = simulate_runs_vector(noisy, fallback=False, threads=threads)
+        for i, (a, b) in enumerate(zip(staged_noisy, vec, strict=True)):
+            assert _same(a, b), (threads, i)
+
+
 def test_unsupported_runs_are_refused_or_sent_to_the_staged_loop(
     staged: list[RunResult],
 ) -> None:
-    noisy = dataclasses.replace(_specs()[0], noise_std=np.full(12, 0.01), seed=3)
     ekf = dataclasses.replace(_specs()[0], estimation=EstimatorConfig(kind="ekf"))
     simplified = dataclasses.replace(_specs()[0], plant=Plant(PLANT.airframe, model="simplified"))
-    assert "noise" in (vector_support(noisy) or "")
     assert "estimation: ideal" in (vector_support(ekf) or "")
     assert "full model" in (vector_support(simplified) or "")
-    with pytest.raises(ValueError, match=r"run 1 .*noise"):
-        simulate_runs_vector([_specs()[0], noisy], fallback=False)
-    mixed = simulate_runs_vector([_specs()[0], noisy])
+    with pytest.raises(ValueError, match=r"run 1 .*full model"):
+        simulate_runs_vector([_specs()[0], simplified], fallback=False)
+    mixed = simulate_runs_vector([_specs()[0], simplified])
     assert _same(mixed[0], staged[0])
-    assert _same(mixed[1], simulate_runs([noisy])[0])
+    assert _same(mixed[1], simulate_runs([simplified])[0])

@@ -16,6 +16,7 @@ from .._jit import kernel
 from ..airframe.geometry import GRAVITY
 from ..sensors import layout as SL
 from ..sensors.config import SensorSuite, pack_sensors, ring_depth
+from ..sensors.rng import RNG_W, rng_seed
 from ..sensors.stage import sensors_init, sensors_step
 from . import layout as EL
 from .config import EstimatorConfig, buffer_depth, pack_estimator
@@ -43,7 +44,8 @@ class Replay:
 def replay_kernel(
     truth, dt, seed, sp, ep, depth_s, depth_e, xinit, o_meas, o_fresh, o_stamp, o_xhat, o_es
 ):
-    np.random.seed(seed)  # noqa: NPY002 (numba: per-run seeded MT19937, as the closed loop)
+    rng = np.zeros(RNG_W, dtype=np.uint32)
+    rng_seed(rng, seed)  # the run's own MT19937, seeded as the closed loop seeds it
     ss = np.zeros(SL.NSS)
     ring = np.zeros((SL.NSENS, depth_s, SL.RING_W))
     es = np.zeros(EL.NES)
@@ -52,10 +54,10 @@ def replay_kernel(
     fresh = np.zeros(SL.NSENS)
     stamp = np.zeros(SL.NSENS)
     xhat = np.zeros(EL.NXH)
-    sensors_init(sp, ss, ring, meas, fresh, stamp)
+    sensors_init(sp, ss, ring, meas, fresh, stamp, rng)
     estimator_init(ep, es, eb, xinit, xhat)
     for k in range(truth.shape[0]):
-        sensors_step(k, k * dt, truth[k], sp, ss, ring, meas, fresh, stamp)
+        sensors_step(k, k * dt, truth[k], sp, ss, ring, meas, fresh, stamp, rng)
         estimator_step(k, meas, fresh, stamp, ep, es, eb, xhat, True)
         o_meas[k] = meas
         o_fresh[k] = fresh

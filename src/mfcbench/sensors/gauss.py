@@ -1,12 +1,13 @@
-"""Standard normal variates for the realistic sensors: the ziggurat method over numba's
-np.random (the run's seeded MT19937), about four times cheaper than np.random.standard_normal.
+"""Standard normal variates for the realistic sensors: the ziggurat method over the run's
+MT19937 (:mod:`mfcbench.sensors.rng`, numba's np.random bit for bit), about four times cheaper
+than the polar method of np.random.standard_normal.
 
 Marsaglia and Tsang, "The ziggurat method for generating random variables", Journal of
 Statistical Software 5(8), 2000 (128 layers, r = 3.442619855899, v = 9.91256303526217e-3);
 the layer index and the value come from separate bits of one 39-bit draw, which avoids the
 index/value correlation of the original 32-bit version (Doornik, "An improved ziggurat method
-to generate normal random samples", 2005). The ideal measurement keeps
-np.random.standard_normal so that its draws stay those of the former closed loop.
+to generate normal random samples", 2005). The ideal measurement keeps the polar method
+(rng_standard_normal) so that its draws stay those of the former closed loop.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import math
 import numpy as np
 
 from .._jit import leaf_kernel
+from .rng import rng_bits39, rng_random
 
 _R = 3.442619855899
 _M1 = 2147483648.0
@@ -48,10 +50,10 @@ KN, WN, FN = _tables()
 
 
 @leaf_kernel
-def gauss():
-    """One N(0, 1) variate."""
+def gauss(rng):
+    """One N(0, 1) variate from the state row ``rng`` (mfcbench.sensors.rng)."""
     while True:
-        bits = np.random.randint(0, 549755813888)  # noqa: NPY002 (39 bits)
+        bits = rng_bits39(rng)
         hz = (bits & 0xFFFFFFFF) - 2147483648
         iz = bits >> 32
         if abs(hz) < KN[iz]:
@@ -60,10 +62,10 @@ def gauss():
         if iz == 0:
             # the tail beyond r (Marsaglia 1964)
             while True:
-                xt = -math.log(1.0 - np.random.random()) / _R  # noqa: NPY002
-                yt = -math.log(1.0 - np.random.random())  # noqa: NPY002
+                xt = -math.log(1.0 - rng_random(rng)) / _R
+                yt = -math.log(1.0 - rng_random(rng))
                 if yt + yt >= xt * xt:
                     break
             return _R + xt if hz > 0 else -_R - xt
-        if FN[iz] + np.random.random() * (FN[iz - 1] - FN[iz]) < math.exp(-0.5 * x * x):  # noqa: NPY002
+        if FN[iz] + rng_random(rng) * (FN[iz - 1] - FN[iz]) < math.exp(-0.5 * x * x):
             return x

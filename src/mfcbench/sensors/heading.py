@@ -34,28 +34,28 @@ def wrap_pi(a):
 
 
 @leaf_kernel
-def heading_sample(truth, sp, vals):
+def heading_sample(truth, sp, vals, rng):
     y = truth[T_EUL + 2] + sp[SP_HDG_BIAS]
     if sp[SP_HDG_STD] > 0.0:
-        y += sp[SP_HDG_STD] * gauss()
+        y += sp[SP_HDG_STD] * gauss(rng)
     vals[0] = wrap_pi(y)
 
 
 @leaf_kernel
-def baro_init(sp, ss):
+def baro_init(sp, ss, rng):
     ss[SS_BARO_GM] = 0.0
     if sp[SP_BARO_GM_STD] > 0.0:
-        ss[SS_BARO_GM] = sp[SP_BARO_GM_STD] * gauss()
+        ss[SS_BARO_GM] = sp[SP_BARO_GM_STD] * gauss(rng)
 
 
 @leaf_kernel
-def baro_sample(truth, sp, ss, vals):
+def baro_sample(truth, sp, ss, vals, rng):
     y = truth[T_POS + 2] + sp[SP_BARO_BIAS] + ss[SS_BARO_GM]
     if sp[SP_BARO_STD] > 0.0:
-        y += sp[SP_BARO_STD] * gauss()
+        y += sp[SP_BARO_STD] * gauss(rng)
     vals[0] = y
     s = sp[SP_BARO_GM_STD]
     if s > 0.0:
         phi = sp[SP_BARO_GM_PHI]
-        w = gauss()
+        w = gauss(rng)
         ss[SS_BARO_GM] = phi * ss[SS_BARO_GM] + s * math.sqrt(1.0 - phi * phi) * w

@@ -41,34 +41,34 @@ from .layout import (
 
 
 @leaf_kernel
-def imu_init(sp, ss):
+def imu_init(sp, ss, rng):
     """Biases at the run start: constant + turn-on draw (gyro x y z, then acc x y z)."""
     for i in range(3):
         b = sp[SP_GYRO_BIAS + i]
         if sp[SP_GYRO_BIAS_STD + i] > 0.0:
-            b += sp[SP_GYRO_BIAS_STD + i] * gauss()
+            b += sp[SP_GYRO_BIAS_STD + i] * gauss(rng)
         ss[SS_GYRO_BIAS + i] = b
     for i in range(3):
         b = sp[SP_ACC_BIAS + i]
         if sp[SP_ACC_BIAS_STD + i] > 0.0:
-            b += sp[SP_ACC_BIAS_STD + i] * gauss()
+            b += sp[SP_ACC_BIAS_STD + i] * gauss(rng)
         ss[SS_ACC_BIAS + i] = b
 
 
 @leaf_kernel
-def imu_sample(truth, sp, ss, vals):
+def imu_sample(truth, sp, ss, vals, rng):
     """One IMU sample into vals[0:3] (gyro [rad/s]) and vals[3:6] (acc [m/s^2])."""
     gr = sp[SP_GYRO_RANGE]
     ar = sp[SP_ACC_RANGE]
     for i in range(3):
         y = truth[T_RATE + i] + ss[SS_GYRO_BIAS + i]
         if sp[SP_GYRO_STD + i] > 0.0:
-            y += sp[SP_GYRO_STD + i] * gauss()
+            y += sp[SP_GYRO_STD + i] * gauss(rng)
         vals[i] = min(gr, max(-gr, y))
     for i in range(3):
         y = truth[T_SPF + i] + ss[SS_ACC_BIAS + i]
         if sp[SP_ACC_STD + i] > 0.0:
-            y += sp[SP_ACC_STD + i] * gauss()
+            y += sp[SP_ACC_STD + i] * gauss(rng)
         vals[3 + i] = min(ar, max(-ar, y))
     count = ss[SS_IMU_COUNT] + 1.0
     if count < sp[SP_IMU_RW_EVERY]:
@@ -77,7 +77,7 @@ def imu_sample(truth, sp, ss, vals):
     ss[SS_IMU_COUNT] = 0.0
     for i in range(3):
         if sp[SP_GYRO_RW + i] > 0.0:
-            ss[SS_GYRO_BIAS + i] += sp[SP_GYRO_RW + i] * gauss()
+            ss[SS_GYRO_BIAS + i] += sp[SP_GYRO_RW + i] * gauss(rng)
     for i in range(3):
         if sp[SP_ACC_RW + i] > 0.0:
-            ss[SS_ACC_BIAS + i] += sp[SP_ACC_RW + i] * gauss()
+            ss[SS_ACC_BIAS + i] += sp[SP_ACC_RW + i] * gauss(rng)

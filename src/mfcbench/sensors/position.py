@@ -31,32 +31,32 @@ from .layout import (
 
 
 @leaf_kernel
-def position_init(sp, ss):
+def position_init(sp, ss, rng):
     """Gauss-Markov errors drawn from their stationary law (x y z where its std is > 0)."""
     for i in range(3):
         ss[SS_POS_GM + i] = 0.0
         if sp[SP_POS_GM_STD + i] > 0.0:
-            ss[SS_POS_GM + i] = sp[SP_POS_GM_STD + i] * gauss()
+            ss[SS_POS_GM + i] = sp[SP_POS_GM_STD + i] * gauss(rng)
 
 
 @leaf_kernel
-def position_sample(truth, sp, ss, vals):
+def position_sample(truth, sp, ss, vals, rng):
     """One sample into vals[0:3] (position [m]) and vals[3:6] (velocity [m/s] or 0)."""
     for i in range(3):
         y = truth[T_POS + i] + sp[SP_POS_BIAS + i] + ss[SS_POS_GM + i]
         if sp[SP_POS_STD + i] > 0.0:
-            y += sp[SP_POS_STD + i] * gauss()
+            y += sp[SP_POS_STD + i] * gauss(rng)
         vals[i] = y
     for i in range(3):
         s = sp[SP_POS_GM_STD + i]
         if s > 0.0:
             phi = sp[SP_POS_GM_PHI + i]
-            w = gauss()
+            w = gauss(rng)
             ss[SS_POS_GM + i] = phi * ss[SS_POS_GM + i] + s * math.sqrt(1.0 - phi * phi) * w
     for i in range(3):
         v = 0.0
         if sp[SP_POS_VEL_ON] > 0.5:
             v = truth[T_VEL + i]
             if sp[SP_VEL_STD + i] > 0.0:
-                v += sp[SP_VEL_STD + i] * gauss()
+                v += sp[SP_VEL_STD + i] * gauss(rng)
         vals[3 + i] = v

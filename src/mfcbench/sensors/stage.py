@@ -12,11 +12,11 @@ Contract (per run, every simulation step, after the plant stage):
          the first step at or after each of their sample instants n SP_*_PERIOD (any rate up
          to the simulation rate); each delivers its sample SP_*_LATENCY steps later.
 
-Random numbers: the ziggurat of :mod:`mfcbench.sensors.gauss` over numba's np.random, the run's
-MT19937 seeded by the loop before sensors_init. Order at the run start: IMU turn-on biases
-(gyro, acc), position Gauss-Markov, baro drift; in a step: IMU, position, heading, barometer
-(each sensor's own order in its module). A sensor that is off draws nothing. All stage kernels
-are leaf kernels (:func:`mfcbench._jit.leaf_kernel`): no allocation.
+Random numbers: the ziggurat of :mod:`mfcbench.sensors.gauss` over ``rng``, the run's own
+MT19937 state row (:mod:`mfcbench.sensors.rng`), seeded by the loop before sensors_init.
+Order at the run start: IMU turn-on biases (gyro, acc), position Gauss-Markov, baro drift; in
+a step: IMU, position, heading, barometer (each sensor's own order in its module). A sensor
+that is off draws nothing. All stage kernels are leaf kernels (:func:`mfcbench._jit.leaf_kernel`): no allocation.
 """
 
 from __future__ import annotations
@@ -68,9 +68,10 @@ def due(step, period):
 
 
 @leaf_kernel
-def sensors_init(sp, ss, ring, meas, fresh, stamp):
-    """Run start (after np.random.seed): draw turn-on biases and drifts, empty the delay lines,
-    zero meas[M_GYRO:NMEAS] (this stage's slots), fresh and stamp."""
+def sensors_init(sp, ss, ring, meas, fresh, stamp, rng):
+    """Run start (after rng_seed of the run's state row ``rng``): draw turn-on biases and
+    drifts, empty the delay lines, zero meas[M_GYRO:NMEAS] (this stage's slots), fresh and
+    stamp."""
     for i in range(ring.shape[0]):
         for j in range(ring.shape[1]):
             ring[i, j, RG_VALID] = 0.0
@@ -82,22 +83,22 @@ def sensors_init(sp, ss, ring, meas, fresh, stamp):
     for i in range(ss.shape[0]):
         ss[i] = 0.0
     if sp[SP_IMU_ON] > 0.5:
-        imu_init(sp, ss)
+        imu_init(sp, ss, rng)
     if sp[SP_POS_ON] > 0.5:
-        position_init(sp, ss)
+        position_init(sp, ss, rng)
     if sp[SP_BARO_ON] > 0.5:
-        baro_init(sp, ss)
+        baro_init(sp, ss, rng)
 
 
 @leaf_kernel
-def sensors_step(step, t, truth, sp, ss, ring, meas, fresh, stamp):
+def sensors_step(step, t, truth, sp, ss, ring, meas, fresh, stamp, rng):
     """Sample, delay and deliver every enabled sensor at simulation step ``step`` (time t [s])."""
     slot = step % ring.shape[1]  # this step's slot of every delay line
     if sp[SP_IMU_ON] > 0.5:
         taken = step % int(sp[SP_IMU_PERIOD]) == 0
         ring_slot(ring, S_IMU, slot, taken, t)
         if taken:
-            imu_sample(truth, sp, ss, ring[S_IMU, slot, RG_VAL:])
+            imu_sample(truth, sp, ss, ring[S_IMU, slot, RG_VAL:], rng)
         ring_read(ring, S_IMU, step, slot, int(sp[SP_IMU_LATENCY]), meas, M_GYRO, 6, fresh, stamp)
     else:
         fresh[S_IMU] = 0.0
@@ -105,7 +106,7 @@ def sensors_step(step, t, truth, sp, ss, ring, meas, fresh, stamp):
         taken = due(step, sp[SP_POS_PERIOD])
         ring_slot(ring, S_POS, slot, taken, t)
         if taken:
-            position_sample(truth, sp, ss, ring[S_POS, slot, RG_VAL:])
+            position_sample(truth, sp, ss, ring[S_POS, slot, RG_VAL:], rng)
         ring_read(ring, S_POS, step, slot, int(sp[SP_POS_LATENCY]), meas, M_POS, 6, fresh, stamp)
     else:
         fresh[S_POS] = 0.0
@@ -113,7 +114,7 @@ def sensors_step(step, t, truth, sp, ss, ring, meas, fresh, stamp):
         taken = due(step, sp[SP_HDG_PERIOD])
         ring_slot(ring, S_HEADING, slot, taken, t)
         if taken:
-            heading_sample(truth, sp, ring[S_HEADING, slot, RG_VAL:])
+            heading_sample(truth, sp, ring[S_HEADING, slot, RG_VAL:], rng)
         ring_read(
             ring, S_HEADING, step, slot, int(sp[SP_HDG_LATENCY]), meas, M_YAW, 1, fresh, stamp
         )
@@ -123,7 +124,7 @@ def sensors_step(step, t, truth, sp, ss, ring, meas, fresh, stamp):
         taken = due(step, sp[SP_BARO_PERIOD])
         ring_slot(ring, S_BARO, slot, taken, t)
         if taken:
-            baro_sample(truth, sp, ss, ring[S_BARO, slot, RG_VAL:])
+            baro_sample(truth, sp, ss, ring[S_BARO, slot, RG_VAL:], rng)
         ring_read(ring, S_BARO, step, slot, int(sp[SP_BARO_LATENCY]), meas, M_BARO, 1, fresh, stamp)
     else:
         fresh[S_BARO] = 0.0

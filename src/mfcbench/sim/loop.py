@@ -65,6 +65,7 @@ from ..metrics import (
 )
 from ..sensors.ideal import ideal_measure
 from ..sensors.layout import NSS, RING_W
+from ..sensors.rng import RNG_W, rng_seed
 from ..sensors.stage import sensors_init, sensors_step
 from .contracts import (
     CTRL_PLUGIN,
@@ -198,6 +199,7 @@ def run_batch(
     xhat = np.zeros(NXH)
     xinit = np.zeros(NXH)
     ss = np.zeros(NSS)
+    rng = np.zeros(RNG_W, dtype=np.uint32)
     ring = np.zeros((NSENS, max(_max_steps(lim, L_RING_DEPTH), 1), RING_W))
     es = np.zeros(NES)
     eb = np.zeros((NSENS, max(_max_steps(lim, L_EB_DEPTH), 1), EB_W))
@@ -283,6 +285,7 @@ def run_batch(
             xhat,
             xinit,
             ss,
+            rng,
             ring,
             es,
             eb,
@@ -364,6 +367,7 @@ def _fly(
     xhat,
     xinit,
     ss,
+    rng,
     ring,
     es,
     eb,
@@ -434,6 +438,9 @@ def _fly(
     div_angle = lim[b, L_DIV_ANGLE]
     div_pos = lim[b, L_DIV_POS]
     out_status[b] = 0
+    # the run's own generator (sensors, ideal-measurement noise); numba's per-thread one is
+    # seeded alike for plug-in controllers that draw
+    rng_seed(rng, seeds[b])
     np.random.seed(seeds[b])  # noqa: NPY002 (numba: per-thread legacy MT19937)
     rot_b = rot[b]
     mix = 0
@@ -462,7 +469,7 @@ def _fly(
         db[k] = dist[b, 0, k]
     plant_truth(x, pb, rot_b, omega_in, db, omega_scratch, dx, truth, rotor)
     # sensors and estimator start on the held vehicle (turn-on biases drawn here)
-    sensors_init(sp_b, ss, ring, meas, fresh, stamp)
+    sensors_init(sp_b, ss, ring, meas, fresh, stamp, rng)
     for k in range(NXH):
         xinit[k] = truth[k] if k < 15 else 0.0
     estimator_init(ep_b, es, eb, xinit, xhat)
@@ -519,10 +526,10 @@ def _fly(
             have_dx = True
         # ---- sensors and estimator --------------------------------------------------------
         if est_ideal:
-            ideal_measure(step, ideal_steps, t, truth, std_b, bias_b, meas, fresh, stamp)
+            ideal_measure(step, ideal_steps, t, truth, std_b, bias_b, meas, fresh, stamp, rng)
             ideal_estimate(meas, fresh, small_angle, xhat)
         else:
-            sensors_step(step, t, truth, sp_b, ss, ring, meas, fresh, stamp)
+            sensors_step(step, t, truth, sp_b, ss, ring, meas, fresh, stamp, rng)
             estimator_step(step, meas, fresh, stamp, ep_b, es, eb, xhat, sample)
         if oracle and sample:
             oracle_accelerations(truth, xhat)

@@ -17,10 +17,11 @@ and history equal :func:`mfcbench.sim.loop.run_batch`'s bit for bit, whatever th
 the block and the lane (tested in tests/test_vector_loop.py). A run that diverges stops being
 processed; its lane keeps being integrated with the others and is ignored.
 
-Runs it does not take (refused by :func:`vector_support` with the reason; the library entry
-point :func:`simulate_runs_vector` sends them to the staged loop): controller plug-ins, a filter
-estimator or realistic sensors, ideal-measurement noise (its random draws are a per-run
-sequence of one generator per thread), the oracle differentiator, a controller compute delay,
+Ideal-measurement noise is drawn from each lane's own generator state (mfcbench.sensors.rng),
+seeded with its run's seed: the staged loop's sequence. Runs it does not take (refused by
+:func:`vector_support` with the reason; the library entry point :func:`simulate_runs_vector`
+sends them to the staged loop): controller plug-ins, a filter estimator or realistic sensors,
+the oracle differentiator, a controller compute delay,
 the simplified model (eq. 19) and the direct-u plant shortcut.
 """
 
@@ -57,6 +58,7 @@ from ..metrics import (
     NSE,
 )
 from ..sensors.ideal import ideal_measure
+from ..sensors.rng import rng_seed
 from . import batch as sb
 from . import vector_stages as vs
 from .contracts import (
@@ -128,6 +130,7 @@ def _make(nr: int, vb: int) -> Any:
         dist,
         noise_std,
         noise_bias,
+        seeds,
         lim,
         mplan,
         out_metrics,
@@ -166,6 +169,7 @@ def _make(nr: int, vb: int) -> Any:
         ee_prev,
         sr,
         db,
+        rng,
     ):
         """Simulate the runs of blocks first .. last - 1 (block c: runs c vb .. c vb + vb - 1;
         lanes past the batch repeat its last run and are not processed). Arguments as
@@ -244,6 +248,7 @@ def _make(nr: int, vb: int) -> Any:
                 u_last[j, :] = 0.0
                 ms[j, MS_POWER_PREV] = truth[j, T_POWER]
                 sr[j, :, :] = 0.0
+                rng_seed(rng[j], seeds[b])
             nsteps = int(lim[j0, L_NSTEPS])
             dt = lim[j0, L_DT]
             for step in range(nsteps):
@@ -279,6 +284,7 @@ def _make(nr: int, vb: int) -> Any:
                             meas[j],
                             fresh[j],
                             stamp[j],
+                            rng[j],
                         )
                         ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh)
                     else:
@@ -479,13 +485,11 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
     (default numba.get_num_threads()); ``block``: runs per block (default 16, 1 for a single
     run)."""
     (p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi, refs,
-     ref_id, dist, noise_std, noise_bias, _sp, _ep, _seeds, lim, mplan, out_metrics,
+     ref_id, dist, noise_std, noise_bias, _sp, _ep, seeds, lim, mplan, out_metrics,
      out_hist) = args[:25]  # fmt: skip
     nb = x0.shape[0]
     if nb == 0:
         return
-    if np.any(noise_std != 0.0):
-        raise ValueError("the vectorised loop takes no ideal-measurement noise")
     if np.any(lim[:, L_NSTEPS] != lim[0, L_NSTEPS]) or np.any(lim[:, L_DT] != lim[0, L_DT]):
         raise ValueError("the vectorised loop needs one step count and dt for the batch")
     nmax = rot.shape[1]
@@ -502,7 +506,7 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
         lanes = vs.lane_arrays(vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2])
         run(
             cuts[t], cuts[t + 1], p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3,
-            theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, lim, mplan,
+            theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, seeds, lim, mplan,
             out_metrics, out_hist, scratch, *lanes,
         )  # fmt: skip
 
@@ -524,11 +528,6 @@ def vector_support(spec: sb.RunSpec) -> str | None:
         )
     if spec.estimation.kind != "ideal":
         return f"the vectorised loop takes estimation: ideal (got {spec.estimation.kind!r})"
-    if spec.noise_std is not None and np.any(np.asarray(spec.noise_std) != 0.0):
-        return (
-            "ideal-measurement noise draws one random sequence per run from one generator "
-            "per thread: the staged loop runs it"
-        )
     if spec.controller.differentiator == "exact":
         return "the exact (oracle) differentiator runs in the staged loop"
     if spec.compute_delay_s != 0.0:

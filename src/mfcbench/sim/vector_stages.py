@@ -55,6 +55,7 @@ from ..metrics import (
     NSR,
 )
 from ..references.base import REF_POS, REF_YAW
+from ..sensors.rng import new_states
 from .contracts import (
     DG_PHI_R,
     DG_THETA_R,
@@ -320,6 +321,7 @@ def lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd: 
         z((vb, 3)),
         z((vb, max(nev, 1), NSR)),
         z((vb, nd)),
+        new_states(vb),
     ]
 
 
