@@ -16,7 +16,8 @@ Random numbers: the ziggurat of :mod:`mfcbench.sensors.gauss` over ``rng``, the 
 MT19937 state row (:mod:`mfcbench.sensors.rng`), seeded by the loop before sensors_init.
 Order at the run start: IMU turn-on biases (gyro, acc), position Gauss-Markov, baro drift; in
 a step: IMU, position, heading, barometer (each sensor's own order in its module). A sensor
-that is off draws nothing. All stage kernels are leaf kernels (:func:`mfcbench._jit.leaf_kernel`): no allocation.
+that is off draws nothing. All stage kernels are leaf kernels
+(:func:`mfcbench._jit.leaf_kernel`): no allocation.
 """
 
 from __future__ import annotations
