@@ -505,7 +505,7 @@ def _chunks(nb: int, threads: int) -> list[tuple[int, int]]:
 
 def _call_loop(threads: int, loop: Callable[..., None], args: tuple[Any, ...]) -> list[str]:
     """The staged loop over the batch, in chunks of runs on ``threads`` threads (a run's numbers
-    do not depend on its chunk: each run seeds numba's per-thread generator and resets its
+    do not depend on its chunk: each run seeds its own generator state and resets its
     scratch). Returns the messages of the exceptions raised inside plug-in steps, in run order
     (numba reports them as unraisable, in the thread that ran the run)."""
     nb = int(args[0].shape[0])
