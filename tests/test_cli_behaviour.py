@@ -201,3 +201,16 @@ def test_module_entry_point_runs() -> None:
         [sys.executable, "-m", "mfcbench.cli", "--version"], capture_output=True, text=True
     )
     assert res.returncode == 0 and res.stdout.startswith("mfcbench ")
+
+
+def test_in_process_commands_leave_the_garbage_collector_alone(tmp_path: Path) -> None:
+    """Only the program itself (console script, python -m) keeps the collector off its
+    start-up objects: a caller of the app in its own process (CliRunner here, a notebook)
+    keeps its collector on and nothing of it frozen."""
+    import gc
+
+    frozen = gc.get_freeze_count()
+    assert cli("airframes")[0] == 0
+    assert cli("run", MC, "--out", tmp_path / "r", "--samples", "1")[0] == 0
+    assert gc.isenabled()
+    assert gc.get_freeze_count() == frozen

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import shlex
@@ -19,7 +20,44 @@ from rich.table import Table
 from . import __version__
 from .airframe import PARAMETER_SETS, PRESETS, AllocationError, Mixer, make_airframe
 
-app = typer.Typer(
+
+class _Program(typer.Typer):
+    """The ``mfcbench`` program (the console script, ``python -m mfcbench``): the typer app,
+    with Python's cyclic garbage collector kept off the objects that start-up creates.
+
+    A run's imports (numba, scipy, pydantic and the scenario models) leave about a million
+    long-lived objects that hold no garbage. Collecting as they are created traverses them
+    again and again, and the interpreter's final collections at exit traverse them all once
+    more: about 0.3 s of the warm six-controller study's 1.5 s of CPU. So start-up runs with
+    the collector off; :func:`_started` (when the command has imported what it needs) moves
+    what exists to the permanent generation (``gc.freeze``) and turns collection on for the
+    work itself; and at exit everything is frozen, so that the final collections are short
+    (memory is still freed by reference counting; nothing is left unclosed: results are
+    written by context managers). Tests call the app through typer's CliRunner, which does
+    not go through here: their collector is untouched."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        global _AS_PROGRAM
+        _AS_PROGRAM = True
+        gc.disable()
+        try:
+            return super().__call__(*args, **kwargs)
+        finally:
+            gc.freeze()
+
+
+_AS_PROGRAM = False
+
+
+def _started() -> None:
+    """The command has imported what it needs: collect garbage from now on, never through
+    what start-up created (see :class:`_Program`)."""
+    if _AS_PROGRAM and not gc.isenabled():
+        gc.freeze()
+        gc.enable()
+
+
+app = _Program(
     name="mfcbench",
     help="Generic multirotor models and model-free control benchmarks (Bouzid et al., ICUAS 2018).",
     no_args_is_help=True,
@@ -77,8 +115,11 @@ def fail(message: str, code: int = 2) -> typer.Exit:
 
 @app.callback(invoke_without_command=True)
 def main(
+    ctx: typer.Context,
     version: Annotated[bool, typer.Option("--version", help="Print the version and exit.")] = False,
 ) -> None:
+    if ctx.invoked_subcommand != "run":
+        _started()  # `run` starts collecting once its scenario is loaded
     if version:
         console.print(f"mfcbench {__version__}")
         raise typer.Exit(0)
@@ -313,6 +354,7 @@ def run(
     except ScenarioError as exc:
         raise fail(str(exc)) from None
     _compile_plugins(scenario, scn)
+    _started()
     if out is None:
         out = default_out_dir(scn.name)
     progress = Progress(
