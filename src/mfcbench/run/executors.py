@@ -21,27 +21,21 @@ at most MAX_POOL_RESTARTS times.
 
 from __future__ import annotations
 
-import ctypes
 import logging
-import multiprocessing
 import os
 import signal
 import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import (
-    FIRST_COMPLETED,
-    Future,
-    ProcessPoolExecutor,
-    ThreadPoolExecutor,
-    wait,
-)
-from concurrent.futures.process import BrokenProcessPool
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+
+if TYPE_CHECKING:  # imported where used: the in-process executors need no multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
 
 ExecutorName = Literal["auto", "serial", "threads", "process", "dask"]
 EXECUTORS: tuple[str, ...] = ("auto", "serial", "threads", "process", "dask")
@@ -76,6 +70,8 @@ def _worker_init(parent: int) -> None:
     """Runs first in every local worker process: no SIGINT, die with the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
+        import ctypes
+
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
@@ -259,6 +255,10 @@ def _process_pool(
     n: int,
     on_result: Callable[[BatchOutput], None],
 ) -> None:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
     ctx = multiprocessing.get_context("spawn")
     remaining = {i: (i, t, k) for i, t, k in jobs}
     restarts = 0

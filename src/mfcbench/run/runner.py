@@ -126,10 +126,23 @@ def _packages() -> dict[str, str]:
     out = {"python": sys.version.split()[0]}
     for name in ("numpy", "numba", "scipy", "pandas", "pydantic", "matplotlib", "distributed"):
         try:
-            out[name] = metadata.version(name)
+            out[name] = _version(name)
         except metadata.PackageNotFoundError:
             pass
     return out
+
+
+def _version(name: str) -> str:
+    """``metadata.version(name)`` read from the Version line of the metadata's header, without
+    parsing all of it as e-mail (numpy's and scipy's carry their licences): 20 -> 7 ms for
+    the manifest's packages."""
+    dist = metadata.distribution(name)
+    for line in (dist.read_text("METADATA") or "").splitlines():
+        if line.startswith("Version:"):
+            return line[len("Version:") :].strip()
+        if not line:  # end of the header
+            break
+    return dist.version
 
 
 def _compile_plugins(path: Path, scenario: Any) -> None:
