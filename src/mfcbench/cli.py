@@ -354,7 +354,6 @@ def run(
     except ScenarioError as exc:
         raise fail(str(exc)) from None
     _compile_plugins(scenario, scn)
-    _started()
     if out is None:
         out = default_out_dir(scn.name)
     progress = Progress(
@@ -385,6 +384,7 @@ def run(
         elif done > first[0] and len(first) == 1:
             first.append(done)
             progress.update(bar, description="runs")
+            _started()  # the kernels are loaded (numba's start-up objects are frozen too)
         progress.update(bar, completed=done, total=total)
 
     try:
@@ -421,6 +421,7 @@ def run(
         raise fail(f"interrupted: {kept}", 130) from None
     finally:
         signal.signal(signal.SIGTERM, previous)
+        _started()
     rd = summary.run_dir
     repaired = f", {summary.n_repaired} damaged part(s) recomputed" if summary.n_repaired else ""
     console.print(
