@@ -26,6 +26,9 @@ def command_seconds(scenario: str, *extra: str) -> dict[str, float]:
     """Wall and CPU seconds of ``mfcbench run scenario`` in a fresh interpreter."""
     env = dict(os.environ)
     env.pop("NUMBA_NUM_THREADS", None)  # the command as a user runs it
+    # with its modules' bytecode cached, as an installed package has it (with this set, every
+    # module edited since its .pyc was written is compiled again by every command: +0.3 s)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     with tempfile.TemporaryDirectory() as tmp:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
