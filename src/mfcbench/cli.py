@@ -25,16 +25,17 @@ class _Program(typer.Typer):
     """The ``mfcbench`` program (the console script, ``python -m mfcbench``): the typer app,
     with Python's cyclic garbage collector kept off the objects that start-up creates.
 
-    A run's imports (numba, scipy, pydantic and the scenario models) leave about a million
-    long-lived objects that hold no garbage. Collecting as they are created traverses them
-    again and again, and the interpreter's final collections at exit traverse them all once
-    more: about 0.3 s of the warm six-controller study's 1.5 s of CPU. So start-up runs with
-    the collector off; :func:`_started` (when the command has imported what it needs) moves
-    what exists to the permanent generation (``gc.freeze``) and turns collection on for the
-    work itself; and at exit everything is frozen, so that the final collections are short
-    (memory is still freed by reference counting; nothing is left unclosed: results are
-    written by context managers). Tests call the app through typer's CliRunner, which does
-    not go through here: their collector is untouched."""
+    A run's imports (numba, scipy, pydantic and the scenario models) and numba's loading of
+    the kernels leave about 150,000 long-lived container objects that hold no garbage.
+    Collecting while they are created traverses them again and again, and the interpreter's
+    collections at exit traverse them all several times more (0.25-0.3 s of CPU alone):
+    about 0.4 s of the warm six-controller study's CPU in all. So start-up runs with the
+    collector off; :func:`_started` (once the command has imported and loaded what it needs)
+    moves what exists to the permanent generation (``gc.freeze``) and turns collection on for
+    the work itself; and at exit everything is frozen, so that the final collections are
+    short (memory is still freed by reference counting, and nothing is left unclosed: results
+    are written by context managers). Tests call the app through typer's CliRunner, which
+    does not come here: their collector is untouched."""
 
     def __call__(self, *args: Any, **kwargs: Any) -> Any:
         global _AS_PROGRAM
