@@ -67,7 +67,14 @@ class ExecutorError(RuntimeError):
 
 
 def _worker_init(parent: int) -> None:
-    """Runs first in every local worker process: no SIGINT, die with the parent."""
+    """Runs first in every local worker process: no SIGINT, die with the parent; and at exit
+    the interpreter's final garbage collections skip what the worker imported and loaded
+    (``gc.freeze``: numba's and scipy's objects, no garbage among them; about 0.3 s per
+    worker, which the parent waits for when it shuts the pool down)."""
+    import atexit
+    import gc
+
+    atexit.register(gc.freeze)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         import ctypes
