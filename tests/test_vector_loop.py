@@ -14,6 +14,13 @@ from mfcbench import Effects, Plant, make_airframe
 from mfcbench.estimation.config import EstimatorConfig
 from mfcbench.metrics import M_DIVERGED, M_HAS_STEP, M_SAT_FRACTION, M_SS_DURATION
 from mfcbench.references import Circle, SmoothStep, Trajectory3D, YawRate
+from mfcbench.sensors.config import (
+    BARO_PRESETS,
+    HEADING_PRESETS,
+    IMU_PRESETS,
+    POSITION_PRESETS,
+    SensorSuite,
+)
 from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
 from mfcbench.sim.vector_loop import simulate_runs_vector, vector_support
 
@@ -113,12 +120,75 @@ def test_noisy_runs_draw_their_own_sequence_in_any_lane() -> None:
             assert _same(a, b), (threads, i)
 
 
+MOCAP = SensorSuite(
+    imu=IMU_PRESETS["adis16448"],
+    position=POSITION_PRESETS["vicon"],
+    heading=HEADING_PRESETS["mocap-yaw"],
+)
+# a slow position fix with a long latency, a magnetometer and a barometer; the IMU at 500 Hz
+GNSS = SensorSuite(
+    imu=dataclasses.replace(IMU_PRESETS["icm42688"], rate_hz=500.0),
+    position=POSITION_PRESETS["ublox-m8"],
+    heading=HEADING_PRESETS["magnetometer"],
+    baro=BARO_PRESETS["ms5611"],
+)
+NO_MOTOR = Plant(make_airframe("X4"), effects=Effects(motor_dynamics=False))
+
+
+def _sensing_specs() -> list[RunSpec]:
+    """Realistic sensing with both filters: motion capture and GNSS-like sensors (the IMU at the
+    simulation rate and at half of it), a rotor fault, an actuator and a compute delay, a
+    vehicle without motor lag (the rotor command enters the accelerations directly), each run
+    with its own seed; then ideal sensing with the exact (oracle) differentiator and with a
+    compute delay."""
+    base = _specs()
+    ekf = EstimatorConfig(kind="ekf")
+    comp = EstimatorConfig(kind="complementary")
+    mfc = base[3]
+    exact = dataclasses.replace(mfc.controller, differentiator="exact")
+    return [
+        dataclasses.replace(base[1], sensors=MOCAP, estimation=ekf, seed=1),
+        dataclasses.replace(mfc, sensors=MOCAP, estimation=comp, seed=2),
+        dataclasses.replace(base[2], sensors=GNSS, estimation=ekf, seed=3),
+        dataclasses.replace(base[4], sensors=MOCAP, estimation=ekf, seed=4),
+        dataclasses.replace(base[5], sensors=GNSS, estimation=comp, seed=5),
+        dataclasses.replace(base[0], sensors=MOCAP, estimation=ekf, compute_delay_s=0.002, seed=6),
+        dataclasses.replace(mfc, plant=NO_MOTOR, sensors=MOCAP, estimation=ekf, seed=7),
+        dataclasses.replace(mfc, controller=exact),
+        dataclasses.replace(mfc, compute_delay_s=0.003),
+        dataclasses.replace(base[1], sensors=MOCAP, estimation=ekf, seed=11),
+    ]
+
+
+def test_realistic_sensing_and_filters_equal_the_staged_loop() -> None:
+    """Each sensing run at lanes 0, 15 and 16 of a batch of 18 (the others: the rest of the
+    runs, so every block mixes estimators, sensor suites and seeds), on one thread and on
+    two, against the staged loop run by run."""
+    specs = _sensing_specs()
+    assert all(vector_support(s) is None for s in specs)
+    ref = simulate_runs(specs, threads=1)
+    assert all(r.metrics[M_DIVERGED] == 0.0 for r in ref)
+    # the first and the last run differ by their seed only
+    assert not np.array_equal(ref[0].history, ref[-1].history)
+    n = len(specs)
+    batch = [specs[i % n] for i in range(2 * n)]
+    for threads in (1, 2):
+        for first in range(0, n, 3):
+            trial = list(batch)
+            placed = {lane: (first + k) % n for k, lane in enumerate((0, 15, 16))}
+            for lane, i in placed.items():
+                trial[lane] = specs[i]
+            res = simulate_runs_vector(trial, fallback=False, threads=threads)
+            for lane, i in placed.items():
+                assert _same(res[lane], ref[i]), (threads, lane, i)
+            for k in (1, 2, 17):
+                assert _same(res[k], ref[k % n]), (threads, k)
+
+
 def test_unsupported_runs_are_refused_or_sent_to_the_staged_loop(
     staged: list[RunResult],
 ) -> None:
-    ekf = dataclasses.replace(_specs()[0], estimation=EstimatorConfig(kind="ekf"))
     simplified = dataclasses.replace(_specs()[0], plant=Plant(PLANT.airframe, model="simplified"))
-    assert "estimation: ideal" in (vector_support(ekf) or "")
     assert "full model" in (vector_support(simplified) or "")
     with pytest.raises(ValueError, match=r"run 1 .*full model"):
         simulate_runs_vector([_specs()[0], simplified], fallback=False)

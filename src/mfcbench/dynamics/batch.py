@@ -48,7 +48,15 @@ from .indices import (
 )
 from .model import body_airspeed, motor_rate, rigid_body, rotor_speed, rotor_terms, unit_quaternion
 
-__all__ = ["BLOCK", "NBP", "NBR", "batch_kernel", "make_rk4_block", "scratch_layout"]
+__all__ = [
+    "BLOCK",
+    "NBP",
+    "NBR",
+    "batch_kernel",
+    "make_rk4_block",
+    "make_rk4_parts",
+    "scratch_layout",
+]
 
 # --- parameter rows pb[k, b] ------------------------------------------------------------------
 BP_MASS = 0  # m [kg]
@@ -148,76 +156,111 @@ def make_rk4_block(nr: int, vb: int) -> Any:
     """The RK4 step of a block of ``vb`` lanes with ``nr`` rotor slots (both compile-time
     constants), inlined into its caller: ``rk4_block(s, dt)`` over the scratch of
     :func:`scratch_layout`. Shared by the open-loop kernel and the vectorised closed loop."""
-    nx = NX_BODY + nr
-    s_x, s_xs, s_ks, s_p, s_r, s_c, s_d = scratch_layout(nr)
+    rk4_stage, rk4_finish = make_rk4_parts(nr, vb)
 
     @numba.njit(**_INLINE_LEAF)
     def rk4_block(s, dt):
         """One RK4 step of dt [s] for every lane of the block scratch ``s`` (rows of
         :func:`scratch_layout`), commands and disturbances held: rk4_step's arithmetic lane by
         lane, then the state projection; on return xs = x."""
-        # one RK4 step of the block: rk4_step's arithmetic, lane by lane (xs = x)
         for st in range(4):
-            ck = 1.0 if st == 0 or st == 3 else 2.0
-            cin = 0.5 * dt if st < 2 else dt
-            for j in range(vb):
-                # the right-hand side at xs for vehicle j, as in derivatives()
-                qw = s[(s_xs + X_QUAT) * vb + j]
-                qx = s[(s_xs + X_QUAT + 1) * vb + j]
-                qy = s[(s_xs + X_QUAT + 2) * vb + j]
-                qz = s[(s_xs + X_QUAT + 3) * vb + j]
-                rot = quat_to_rot(qw, qx, qy, qz)
-                vx = s[(s_xs + X_VEL) * vb + j]
-                vy = s[(s_xs + X_VEL + 1) * vb + j]
-                vz = s[(s_xs + X_VEL + 2) * vb + j]
-                vbv = body_airspeed(
-                    rot[0],
-                    rot[1],
-                    rot[2],
-                    rot[3],
-                    rot[4],
-                    rot[5],
-                    rot[6],
-                    rot[7],
-                    rot[8],
-                    vx,
-                    vy,
-                    vz,
-                    s[(s_d + D_WIND) * vb + j],
-                    s[(s_d + D_WIND + 1) * vb + j],
-                    s[(s_d + D_WIND + 2) * vb + j],
-                )
-                rates = (
-                    s[(s_xs + X_RATE) * vb + j],
-                    s[(s_xs + X_RATE + 1) * vb + j],
-                    s[(s_xs + X_RATE + 2) * vb + j],
-                )
-                p0 = s_p * vb + j
-                coeffs = (
-                    s[p0 + BP_KH * vb],
-                    s[p0 + (BP_KH + 1) * vb],
-                    s[p0 + (BP_KH + 2) * vb],
-                    s[p0 + (BP_KH + 3) * vb],
-                    s[p0 + (BP_KH + 4) * vb],
-                )
-                on = (
-                    s[p0 + BP_ON * vb],
-                    s[p0 + (BP_ON + 1) * vb],
-                    s[p0 + (BP_ON + 2) * vb],
-                    s[p0 + (BP_ON + 3) * vb],
-                    s[p0 + (BP_ON + 4) * vb],
-                    s[p0 + (BP_ON + 5) * vb],
-                )
-                wmin = s[p0 + BP_WMIN * vb]
-                wmax = s[p0 + BP_WMAX * vb]
-                emot = s[p0 + BP_MOTOR * vb]
-                acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-                # the rotor loop, unrolled for nr rotors (a constant)
+            rk4_stage(s, dt, st)
+        rk4_finish(s, dt)
+
+    return rk4_block
+
+
+def make_rk4_parts(nr: int, vb: int) -> tuple[Any, Any]:
+    """The pieces of :func:`make_rk4_block`'s step, inlined into their caller:
+    ``rk4_stage(s, dt, st)``, stage st (0-3) of every lane (the right-hand side at xs: after
+    stage 0, the ks rows hold k1 = dx/dt at x, as :func:`mfcbench.dynamics.model.derivatives`
+    gives it, and xs = x + dt/2 k1), and ``rk4_finish(s, dt)``, the update of x, its projection
+    and xs = x. The vectorised closed loop evaluates stage 0 first when it needs the
+    accelerations (specific force, oracle) and goes on with stages 1-3 afterwards."""
+    nx = NX_BODY + nr
+    s_x, s_xs, s_ks, s_p, s_r, s_c, s_d = scratch_layout(nr)
+
+    @numba.njit(**_INLINE_LEAF)
+    def rk4_stage(s, dt, st):
+        """Stage st of rk4_step's arithmetic, lane by lane."""
+        ck = 1.0 if st == 0 or st == 3 else 2.0
+        cin = 0.5 * dt if st < 2 else dt
+        for j in range(vb):
+            # the right-hand side at xs for vehicle j, as in derivatives()
+            qw = s[(s_xs + X_QUAT) * vb + j]
+            qx = s[(s_xs + X_QUAT + 1) * vb + j]
+            qy = s[(s_xs + X_QUAT + 2) * vb + j]
+            qz = s[(s_xs + X_QUAT + 3) * vb + j]
+            rot = quat_to_rot(qw, qx, qy, qz)
+            vx = s[(s_xs + X_VEL) * vb + j]
+            vy = s[(s_xs + X_VEL + 1) * vb + j]
+            vz = s[(s_xs + X_VEL + 2) * vb + j]
+            vbv = body_airspeed(
+                rot[0],
+                rot[1],
+                rot[2],
+                rot[3],
+                rot[4],
+                rot[5],
+                rot[6],
+                rot[7],
+                rot[8],
+                vx,
+                vy,
+                vz,
+                s[(s_d + D_WIND) * vb + j],
+                s[(s_d + D_WIND + 1) * vb + j],
+                s[(s_d + D_WIND + 2) * vb + j],
+            )
+            rates = (
+                s[(s_xs + X_RATE) * vb + j],
+                s[(s_xs + X_RATE + 1) * vb + j],
+                s[(s_xs + X_RATE + 2) * vb + j],
+            )
+            p0 = s_p * vb + j
+            coeffs = (
+                s[p0 + BP_KH * vb],
+                s[p0 + (BP_KH + 1) * vb],
+                s[p0 + (BP_KH + 2) * vb],
+                s[p0 + (BP_KH + 3) * vb],
+                s[p0 + (BP_KH + 4) * vb],
+            )
+            on = (
+                s[p0 + BP_ON * vb],
+                s[p0 + (BP_ON + 1) * vb],
+                s[p0 + (BP_ON + 2) * vb],
+                s[p0 + (BP_ON + 3) * vb],
+                s[p0 + (BP_ON + 4) * vb],
+                s[p0 + (BP_ON + 5) * vb],
+            )
+            wmin = s[p0 + BP_WMIN * vb]
+            wmax = s[p0 + BP_WMAX * vb]
+            emot = s[p0 + BP_MOTOR * vb]
+            acc = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            # the rotor loop, unrolled for nr rotors (a constant)
+            acc = _rotor(
+                s,
+                vb,
+                j,
+                0,
+                s_r,
+                s_xs,
+                s_c,
+                acc,
+                vbv,
+                rates,
+                coeffs,
+                on,
+                wmin,
+                wmax,
+                emot,
+            )
+            if nr > 1:
                 acc = _rotor(
                     s,
                     vb,
                     j,
-                    0,
+                    1,
                     s_r,
                     s_xs,
                     s_c,
@@ -230,258 +273,244 @@ def make_rk4_block(nr: int, vb: int) -> Any:
                     wmax,
                     emot,
                 )
-                if nr > 1:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        1,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 2:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        2,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 3:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        3,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 4:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        4,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 5:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        5,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 6:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        6,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 7:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        7,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 8:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        8,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 9:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        9,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 10:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        10,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                if nr > 11:
-                    acc = _rotor(
-                        s,
-                        vb,
-                        j,
-                        11,
-                        s_r,
-                        s_xs,
-                        s_c,
-                        acc,
-                        vbv,
-                        rates,
-                        coeffs,
-                        on,
-                        wmin,
-                        wmax,
-                        emot,
-                    )
-                d = rigid_body(
+            if nr > 2:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    2,
+                    s_r,
+                    s_xs,
+                    s_c,
                     acc,
-                    rot,
                     vbv,
                     rates,
-                    (qw, qx, qy, qz),
-                    (
-                        s[(s_d + D_FORCE) * vb + j],
-                        s[(s_d + D_FORCE + 1) * vb + j],
-                        s[(s_d + D_FORCE + 2) * vb + j],
-                    ),
-                    (
-                        s[(s_d + D_TORQUE) * vb + j],
-                        s[(s_d + D_TORQUE + 1) * vb + j],
-                        s[(s_d + D_TORQUE + 2) * vb + j],
-                    ),
-                    (
-                        s[p0 + BP_IX * vb],
-                        s[p0 + (BP_IX + 1) * vb],
-                        s[p0 + (BP_IX + 2) * vb],
-                    ),
-                    s[p0 + BP_MASS * vb],
-                    s[p0 + BP_G * vb],
-                    s[p0 + BP_JR * vb],
-                    s[p0 + BP_RHO * vb],
-                    (
-                        s[p0 + BP_CDA * vb],
-                        s[p0 + (BP_CDA + 1) * vb],
-                        s[p0 + (BP_CDA + 2) * vb],
-                    ),
-                    (s[p0 + BP_GYRO * vb], s[p0 + BP_DRAG * vb]),
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
                 )
-                first = st == 0
-                _rk(s, vb, j, 0, s_x, s_xs, s_ks, vx, first, ck, cin)
-                _rk(s, vb, j, 1, s_x, s_xs, s_ks, vy, first, ck, cin)
-                _rk(s, vb, j, 2, s_x, s_xs, s_ks, vz, first, ck, cin)
-                _rk(s, vb, j, 3, s_x, s_xs, s_ks, d[0], first, ck, cin)
-                _rk(s, vb, j, 4, s_x, s_xs, s_ks, d[1], first, ck, cin)
-                _rk(s, vb, j, 5, s_x, s_xs, s_ks, d[2], first, ck, cin)
-                _rk(s, vb, j, 6, s_x, s_xs, s_ks, d[3], first, ck, cin)
-                _rk(s, vb, j, 7, s_x, s_xs, s_ks, d[4], first, ck, cin)
-                _rk(s, vb, j, 8, s_x, s_xs, s_ks, d[5], first, ck, cin)
-                _rk(s, vb, j, 9, s_x, s_xs, s_ks, d[6], first, ck, cin)
-                _rk(s, vb, j, 10, s_x, s_xs, s_ks, d[7], first, ck, cin)
-                _rk(s, vb, j, 11, s_x, s_xs, s_ks, d[8], first, ck, cin)
-                _rk(s, vb, j, 12, s_x, s_xs, s_ks, d[9], first, ck, cin)
-                tau = s[p0 + BP_TAU * vb]
-                for i in range(nr):
-                    k = X_OMEGA + i
-                    xo = s[(s_xs + k) * vb + j]
-                    dw = motor_rate(s[(s_c + i) * vb + j], xo, wmin, wmax, tau)
-                    # 0/1: the motor model is on and slot i holds a rotor
-                    dw = dw * (emot * s[(s_r + i * NBR + BR_ACTIVE) * vb + j])
-                    _rk(s, vb, j, k, s_x, s_xs, s_ks, dw, first, ck, cin)
+            if nr > 3:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    3,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 4:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    4,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 5:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    5,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 6:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    6,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 7:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    7,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 8:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    8,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 9:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    9,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 10:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    10,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            if nr > 11:
+                acc = _rotor(
+                    s,
+                    vb,
+                    j,
+                    11,
+                    s_r,
+                    s_xs,
+                    s_c,
+                    acc,
+                    vbv,
+                    rates,
+                    coeffs,
+                    on,
+                    wmin,
+                    wmax,
+                    emot,
+                )
+            d = rigid_body(
+                acc,
+                rot,
+                vbv,
+                rates,
+                (qw, qx, qy, qz),
+                (
+                    s[(s_d + D_FORCE) * vb + j],
+                    s[(s_d + D_FORCE + 1) * vb + j],
+                    s[(s_d + D_FORCE + 2) * vb + j],
+                ),
+                (
+                    s[(s_d + D_TORQUE) * vb + j],
+                    s[(s_d + D_TORQUE + 1) * vb + j],
+                    s[(s_d + D_TORQUE + 2) * vb + j],
+                ),
+                (
+                    s[p0 + BP_IX * vb],
+                    s[p0 + (BP_IX + 1) * vb],
+                    s[p0 + (BP_IX + 2) * vb],
+                ),
+                s[p0 + BP_MASS * vb],
+                s[p0 + BP_G * vb],
+                s[p0 + BP_JR * vb],
+                s[p0 + BP_RHO * vb],
+                (
+                    s[p0 + BP_CDA * vb],
+                    s[p0 + (BP_CDA + 1) * vb],
+                    s[p0 + (BP_CDA + 2) * vb],
+                ),
+                (s[p0 + BP_GYRO * vb], s[p0 + BP_DRAG * vb]),
+            )
+            first = st == 0
+            _rk(s, vb, j, 0, s_x, s_xs, s_ks, vx, first, ck, cin)
+            _rk(s, vb, j, 1, s_x, s_xs, s_ks, vy, first, ck, cin)
+            _rk(s, vb, j, 2, s_x, s_xs, s_ks, vz, first, ck, cin)
+            _rk(s, vb, j, 3, s_x, s_xs, s_ks, d[0], first, ck, cin)
+            _rk(s, vb, j, 4, s_x, s_xs, s_ks, d[1], first, ck, cin)
+            _rk(s, vb, j, 5, s_x, s_xs, s_ks, d[2], first, ck, cin)
+            _rk(s, vb, j, 6, s_x, s_xs, s_ks, d[3], first, ck, cin)
+            _rk(s, vb, j, 7, s_x, s_xs, s_ks, d[4], first, ck, cin)
+            _rk(s, vb, j, 8, s_x, s_xs, s_ks, d[5], first, ck, cin)
+            _rk(s, vb, j, 9, s_x, s_xs, s_ks, d[6], first, ck, cin)
+            _rk(s, vb, j, 10, s_x, s_xs, s_ks, d[7], first, ck, cin)
+            _rk(s, vb, j, 11, s_x, s_xs, s_ks, d[8], first, ck, cin)
+            _rk(s, vb, j, 12, s_x, s_xs, s_ks, d[9], first, ck, cin)
+            tau = s[p0 + BP_TAU * vb]
+            for i in range(nr):
+                k = X_OMEGA + i
+                xo = s[(s_xs + k) * vb + j]
+                dw = motor_rate(s[(s_c + i) * vb + j], xo, wmin, wmax, tau)
+                # 0/1: the motor model is on and slot i holds a rotor
+                dw = dw * (emot * s[(s_r + i * NBR + BR_ACTIVE) * vb + j])
+                _rk(s, vb, j, k, s_x, s_xs, s_ks, dw, first, ck, cin)
+
+    @numba.njit(**_INLINE_LEAF)
+    def rk4_finish(s, dt):
+        """x + dt/6 (k1 + 2 k2 + 2 k3 + k4), the projection, xs = x."""
         # x + dt/6 (k1 + 2 k2 + 2 k3 + k4), then project_state: unit quaternion,
         # motor states within [Omega_min, Omega_max]; xs = x for the next step
         c6 = dt / 6.0
@@ -509,7 +538,7 @@ def make_rk4_block(nr: int, vb: int) -> Any:
             for k in range(nx):
                 s[(s_xs + k) * vb + j] = s[(s_x + k) * vb + j]
 
-    return rk4_block
+    return rk4_stage, rk4_finish
 
 
 def _make(nr: int) -> Any:

@@ -5,10 +5,19 @@ once (vehicles innermost, :func:`mfcbench.dynamics.batch.make_rk4_block`).
 Per block of ``vb`` runs (16, or 1 for a batch of one) and per simulation step k, in the staged
 loop's order:
 
-    each run: disturbance row, ideal measurement and estimate, estimation errors, the Fig. 6
-              cascade (:func:`mfcbench.control.cascade.built_in_command`, all built-in laws),
-              allocation (eq. 18), control metrics, actuators (delay, clip) -> the block's
-              command rows
+    each run: its events of the step (controller sample and its disturbance row, specific
+              force for the IMU, accelerations for the oracle differentiator)
+    block:    when a run needs the accelerations, stage 0 of the RK4 step for every run first
+              (its k1 is dx/dt at x: the staged loop's plant_accelerations)
+    each run: specific force and accelerations from k1; realistic sensors
+              (:func:`mfcbench.sensors.stage.sensors_step`) and the filter estimator
+              (:func:`mfcbench.estimation.stage.estimator_step`: complementary or EKF), or the
+              ideal measurement and estimate; the oracle; estimation errors; the Fig. 6
+              cascade (:func:`mfcbench.control.cascade.built_in_command`, all built-in laws);
+              the compute-delay queue; allocation (eq. 18), control metrics, actuators (delay,
+              clip) -> the block's command rows (with k1 evaluated: its motor rows again under
+              the new command, as plant_command_changed; a run without motor lag or with a
+              rotor fault at this step has the whole step evaluated again)
     block:    RK4 step of eqs. (1)-(10) for all runs (vectorised, bit-identical to rk4_step)
     each run: truth (plant stage), tracking metrics on the true state, history, divergence
 
@@ -17,12 +26,12 @@ and history equal :func:`mfcbench.sim.loop.run_batch`'s bit for bit, whatever th
 the block and the lane (tested in tests/test_vector_loop.py). A run that diverges stops being
 processed; its lane keeps being integrated with the others and is ignored.
 
-Ideal-measurement noise is drawn from each lane's own generator state (mfcbench.sensors.rng),
-seeded with its run's seed: the staged loop's sequence. Runs it does not take (refused by
-:func:`vector_support` with the reason; the library entry point :func:`simulate_runs_vector`
-sends them to the staged loop): controller plug-ins, a filter estimator or realistic sensors,
-the oracle differentiator, a controller compute delay,
-the simplified model (eq. 19) and the direct-u plant shortcut.
+Sensor and ideal-measurement noise is drawn from each lane's own generator state
+(mfcbench.sensors.rng), seeded with its run's seed: the staged loop's sequence. The sensor
+delay lines, the estimator buffers and the compute-delay queue have the batch's largest depths,
+as in the staged loop. Runs it does not take (refused by :func:`vector_support` with the
+reason; the library entry point :func:`simulate_runs_vector` sends them to the staged loop):
+controller plug-ins, the simplified model (eq. 19) and the direct-u plant shortcut.
 """
 
 from __future__ import annotations
@@ -42,6 +51,9 @@ from ..dynamics import indices as ix
 from ..dynamics.actuators import actuators_init, actuators_stage
 from ..dynamics.plant_stage import plant_held_thrust, plant_truth
 from ..estimation.ideal import ideal_estimate
+from ..estimation.layout import E_KIND, EST_IDEAL
+from ..estimation.oracle import oracle_accelerations
+from ..estimation.stage import estimator_init, estimator_step
 from ..metrics import (
     E_POS,
     M_DIVERGED,
@@ -59,22 +71,29 @@ from ..metrics import (
 )
 from ..sensors.ideal import ideal_measure
 from ..sensors.rng import rng_seed
+from ..sensors.stage import sensors_init, sensors_step
 from . import batch as sb
 from . import vector_stages as vs
 from .contracts import (
     DG_THRUST_CLIPPED,
     L_ACTUATOR_STEPS,
+    L_COMPUTE_STEPS,
     L_CTRL_STEPS,
     L_DIV_ANGLE,
     L_DIV_POS,
     L_DT,
+    L_EB_DEPTH,
     L_HIST_STRIDE,
     L_IDEAL_STEPS,
+    L_NEED,
     L_NSTEPS,
     L_REALLOC,
+    L_RING_DEPTH,
     L_SMALL_ANGLE,
+    L_SPF_STEPS,
     L_T_FAULT,
     LEVEL_U,
+    NEED_ACC,
     NXH,
     S_POS,
     T_EUL,
@@ -105,8 +124,11 @@ def _make(nr: int, vb: int) -> Any:
     nx = ix.NX_BODY + nr
     s_x, s_xs, _, _, _, s_c, s_d = bk.scratch_layout(nr)
     rk4_block = bk.make_rk4_block(nr, vb)
+    rk4_stage, rk4_finish = bk.make_rk4_parts(nr, vb)
     load_rotors, load_params = vs.make_loaders(nr, vb)
     truth_lane = vs.make_truth_lane(nr, vb)
+    spf_lane, acc_lane, motor_rows_lane = vs.make_accel_lanes(nr, vb)
+    ncmd = max(nr, 4)
 
     @numba.njit(**_LEAF)
     def blocks(
@@ -130,6 +152,8 @@ def _make(nr: int, vb: int) -> Any:
         dist,
         noise_std,
         noise_bias,
+        sp,
+        ep,
         seeds,
         lim,
         mplan,
@@ -170,6 +194,13 @@ def _make(nr: int, vb: int) -> Any:
         sr,
         db,
         rng,
+        ss,
+        ring,
+        es,
+        eb,
+        xinit,
+        cqueue,
+        cmd_due,
     ):
         """Simulate the runs of blocks first .. last - 1 (block c: runs c vb .. c vb + vb - 1;
         lanes past the batch repeat its last run and are not processed). Arguments as
@@ -215,6 +246,13 @@ def _make(nr: int, vb: int) -> Any:
                 li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
                 li[j, vs.LI_NULL0] = vs.null_is_zero(null[b, 0])
                 li[j, vs.LI_NULL0 + 1] = vs.null_is_zero(null[b, 1])
+                li[j, vs.LI_SPF] = int(lim[b, L_SPF_STEPS])
+                li[j, vs.LI_NEXT_SPF] = 0
+                li[j, vs.LI_DC] = int(lim[b, L_COMPUTE_STEPS])
+                li[j, vs.LI_FILTER] = 0 if int(ep[b, E_KIND]) == EST_IDEAL else 1
+                li[j, vs.LI_ORACLE] = 1 if int(lim[b, L_NEED]) & NEED_ACC else 0
+                li[j, vs.LI_NOW] = 0
+                rng_seed(rng[j], seeds[b])
                 uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
                 for i in range(nr):
                     omega_in[j, i] = omega_hold[j, i]
@@ -226,13 +264,20 @@ def _make(nr: int, vb: int) -> Any:
                 plant_truth(
                     x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j]
                 )
+                # the block's command and disturbance rows at the start (stage 0 of the first
+                # step may be evaluated before the lane loop writes them)
+                for i in range(nr):
+                    s[(s_c + i) * vb + j] = omega_in[j, i]
+                for k in range(nd):
+                    s[(s_d + k) * vb + j] = db[j, k]
                 meas[j, :] = 0.0
-                fresh[j, :] = 0.0
-                stamp[j, :] = 0.0
+                sensors_init(sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j])
                 for k in range(NXH):
-                    xhat[j, k] = truth[j, k] if k < 15 else 0.0
+                    xinit[j, k] = truth[j, k] if k < 15 else 0.0
+                estimator_init(ep[b], es[j], eb[j], xinit[j], xhat[j])
                 diag[j, :] = 0.0
                 cmd[j, :] = 0.0
+                cqueue[j, :, :] = 0.0
                 cascade_init(
                     truth[j], uz_hold, opts[b], cs[j], cx[j], buf_y[j], buf_v[j], buf_vd[j]
                 )
@@ -248,11 +293,39 @@ def _make(nr: int, vb: int) -> Any:
                 u_last[j, :] = 0.0
                 ms[j, MS_POWER_PREV] = truth[j, T_POWER]
                 sr[j, :, :] = 0.0
-                rng_seed(rng[j], seeds[b])
             nsteps = int(lim[j0, L_NSTEPS])
             dt = lim[j0, L_DT]
             for step in range(nsteps):
                 t = step * dt
+                # ---- this step's events of every lane; stage 0 of the RK4 step first when a
+                # lane needs the accelerations (IMU specific force, oracle): its k1 is the
+                # staged loop's plant_accelerations, and the step goes on from it ----------
+                need_k1 = False
+                for j in range(nj):
+                    if lf[j, LF_ACTIVE] < 0.5:
+                        continue
+                    now = 0
+                    if step == li[j, vs.LI_NEXT_CTRL]:
+                        now = vs.NOW_SAMPLE
+                        jj = li[j, vs.LI_SAMPLE]
+                        li[j, vs.LI_NEXT_CTRL] = step + li[j, vs.LI_CTRL]
+                        li[j, vs.LI_SAMPLE] = jj + 1
+                        b = j0 + j
+                        for k in range(nd):
+                            v = dist[b, jj, k]
+                            db[j, k] = v
+                            s[(s_d + k) * vb + j] = v
+                        if li[j, vs.LI_ORACLE] == 1:
+                            now |= vs.NOW_ACC
+                    if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
+                        li[j, vs.LI_NEXT_SPF] = step + li[j, vs.LI_SPF]
+                        now |= vs.NOW_SPF
+                    li[j, vs.LI_NOW] = now
+                    if now & (vs.NOW_SPF | vs.NOW_ACC):
+                        need_k1 = True
+                if need_k1:
+                    rk4_stage(s, dt, 0)
+                redo = False  # a lane's k1 no longer holds: the whole RK4 step again
                 for j in range(nj):
                     if lf[j, LF_ACTIVE] < 0.5:
                         continue
@@ -260,19 +333,24 @@ def _make(nr: int, vb: int) -> Any:
                     pb = p[b]
                     ctrl_steps = li[j, vs.LI_CTRL]
                     dtc = dt * ctrl_steps
-                    sample = step == li[j, vs.LI_NEXT_CTRL]
-                    jj = li[j, vs.LI_SAMPLE]
-                    if sample:
-                        li[j, vs.LI_NEXT_CTRL] = step + ctrl_steps
-                        li[j, vs.LI_SAMPLE] = jj + 1
+                    now = li[j, vs.LI_NOW]
+                    sample = (now & vs.NOW_SAMPLE) != 0
+                    jj = li[j, vs.LI_SAMPLE] - 1
                     ref = refs[ref_id[b]]
-                    dbj = db[j]
-                    if sample:
-                        for k in range(nd):
-                            dbj[k] = dist[b, jj, k]
                     tj = truth[j]
                     xh = xhat[j]
-                    if step == li[j, vs.LI_NEXT_MEAS]:
+                    if now & vs.NOW_SPF:
+                        spf_lane(s, j, pb[ix.P_G], tj)
+                    if now & vs.NOW_ACC:
+                        acc_lane(s, j, pb, dxl[j], tj)
+                    if li[j, vs.LI_FILTER] == 1:
+                        sensors_step(
+                            step, t, tj, sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j]
+                        )
+                        estimator_step(
+                            step, meas[j], fresh[j], stamp[j], ep[b], es[j], eb[j], xh, sample
+                        )
+                    elif step == li[j, vs.LI_NEXT_MEAS]:
                         li[j, vs.LI_NEXT_MEAS] = step + li[j, vs.LI_MEAS]
                         ideal_measure(
                             step,
@@ -289,11 +367,18 @@ def _make(nr: int, vb: int) -> Any:
                         ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh)
                     else:
                         fresh[j, S_POS] = 0.0
+                    if now & vs.NOW_ACC:
+                        oracle_accelerations(tj, xh)
                     nsteps_b = nsteps
+                    cj = cmd[j]
+                    dj = diag[j]
+                    dc = li[j, vs.LI_DC]
+                    due = False
+                    level = 0
+                    clipped_due = False
+                    cd = cj
                     if sample:
                         estimation_errors(out_metrics, b, ms[j], xh, tj, t, ee[j], ee_prev[j])
-                        cj = cmd[j]
-                        dj = diag[j]
                         level = built_in_command(
                             jj,
                             xh,
@@ -313,14 +398,34 @@ def _make(nr: int, vb: int) -> Any:
                             cj,
                             dj,
                         )
-                        clipped_due = dj[DG_THRUST_CLIPPED] > 0.5
+                        if dc == 0:
+                            due = True
+                            clipped_due = dj[DG_THRUST_CLIPPED] > 0.5
+                    if dc > 0:
+                        # the staged loop's compute-delay queue (cmd, level, valid, clipped)
+                        cq = cqueue[j]
+                        slot = step % (dc + 1)
+                        for i in range(ncmd):
+                            cq[slot, i] = cj[i]
+                        cq[slot, ncmd] = level if sample else 0.0
+                        cq[slot, ncmd + 1] = 1.0 if sample else 0.0
+                        cq[slot, ncmd + 2] = dj[DG_THRUST_CLIPPED]
+                        old = (step + 1) % (dc + 1)
+                        if step >= dc and cq[old, ncmd + 1] > 0.5:
+                            due = True
+                            level = int(cq[old, ncmd])
+                            clipped_due = cq[old, ncmd + 2] > 0.5
+                            cd = cmd_due[j]
+                            for i in range(ncmd):
+                                cd[i] = cq[old, i]
+                    if due:
                         if lf[j, LF_FAULTED] > 0.5 and lim[b, L_REALLOC] > 0.5:
                             lf[j, LF_MIX] = 1.0
                         mix = int(lf[j, LF_MIX])
                         fast = -1
                         if level == LEVEL_U and li[j, vs.LI_NULL0 + mix] == 1:
                             fast = vs.allocation_lane(
-                                cj, pinv[b, mix], null[b, mix], theta[b, mix], sig_lo[b, mix],
+                                cd, pinv[b, mix], null[b, mix], theta[b, mix], sig_lo[b, mix],
                                 sig_hi[b, mix], omega_cmd[j], u_applied[j],
                             )  # fmt: skip
                         if fast >= 0:
@@ -328,7 +433,7 @@ def _make(nr: int, vb: int) -> Any:
                         else:
                             saturated = allocation_stage(
                                 level,
-                                cj,
+                                cd,
                                 pinv[b, mix],
                                 null[b, mix],
                                 null3[b, mix],
@@ -349,8 +454,13 @@ def _make(nr: int, vb: int) -> Any:
                             saturated or clipped_due,
                         )
                     da = li[j, vs.LI_DA]
-                    if sample or da > 0:
+                    if due or da > 0:
                         actuators_stage(step, da, omega_cmd[j], pb, aring[j], omega_in[j])
+                        if need_k1:
+                            if li[j, vs.LI_MOTOR] == 1:
+                                motor_rows_lane(s, j, omega_in[j], dt)
+                            else:
+                                redo = True
                     if step == 0:
                         tracking_errors(tj, ref, 0, diag[j], e_prev[j])
                         n_ev = li[j, vs.LI_NEV]
@@ -385,13 +495,22 @@ def _make(nr: int, vb: int) -> Any:
                     if lf[j, LF_FAULTED] < 0.5 and t + 0.5 * dt >= lim[b, L_T_FAULT]:
                         lf[j, LF_FAULTED] = 1.0
                         load_rotors(s, j, rot_fault[b], li[j, vs.LI_NROT])
-                    # the block's command and disturbance rows for this step
+                        redo = True
+                    # the block's command rows for this step
                     for i in range(nr):
                         s[(s_c + i) * vb + j] = omega_in[j, i]
-                    for k in range(nd):
-                        s[(s_d + k) * vb + j] = dbj[k]
                 # ---- plant: one RK4 step of every lane ---------------------------------------
-                rk4_block(s, dt)
+                if need_k1 and not redo:
+                    for st in range(1, 4):
+                        rk4_stage(s, dt, st)
+                    rk4_finish(s, dt)
+                else:
+                    if need_k1:
+                        # stage 0 moved xs: back to x, and the step from its start
+                        for k in range(nx):
+                            for j in range(vb):
+                                s[(s_xs + k) * vb + j] = s[(s_x + k) * vb + j]
+                    rk4_block(s, dt)
                 t1 = (step + 1) * dt
                 alive = 0
                 for j in range(nj):
@@ -485,7 +604,7 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
     (default numba.get_num_threads()); ``block``: runs per block (default 16, 1 for a single
     run)."""
     (p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi, refs,
-     ref_id, dist, noise_std, noise_bias, _sp, _ep, seeds, lim, mplan, out_metrics,
+     ref_id, dist, noise_std, noise_bias, sp, ep, seeds, lim, mplan, out_metrics,
      out_hist) = args[:25]  # fmt: skip
     nb = x0.shape[0]
     if nb == 0:
@@ -500,14 +619,22 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
     cuts = [nblocks * t // nt for t in range(nt + 1)]
     nev = max((mplan.shape[1] - NMP_FIXED) // NSE, 1)
     depth = int(np.max(lim[:, L_ACTUATOR_STEPS])) + 1
+    # the staged loop's depths: the batch's largest
+    depths = (
+        int(np.max(lim[:, L_RING_DEPTH])),
+        int(np.max(lim[:, L_EB_DEPTH])),
+        int(np.max(lim[:, L_COMPUTE_STEPS])) + 1,
+    )
 
     def work(t: int) -> None:
         scratch = np.zeros(bk._scratch_rows(nmax) * vb)
-        lanes = vs.lane_arrays(vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2])
+        lanes = vs.lane_arrays(
+            vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2], *depths
+        )
         run(
             cuts[t], cuts[t + 1], p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3,
-            theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, seeds, lim, mplan,
-            out_metrics, out_hist, scratch, *lanes,
+            theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, sp, ep, seeds, lim,
+            mplan, out_metrics, out_hist, scratch, *lanes,
         )  # fmt: skip
 
     if nt == 1:
@@ -526,12 +653,6 @@ def vector_support(spec: sb.RunSpec) -> str | None:
             f"the vectorised loop flies the full model with rotor-speed inputs "
             f"(got model={spec.plant.model!r}, inputs={spec.plant.inputs!r})"
         )
-    if spec.estimation.kind != "ideal":
-        return f"the vectorised loop takes estimation: ideal (got {spec.estimation.kind!r})"
-    if spec.controller.differentiator == "exact":
-        return "the exact (oracle) differentiator runs in the staged loop"
-    if spec.compute_delay_s != 0.0:
-        return "a controller compute delay runs in the staged loop"
     if spec.plant.airframe.n_rotors > bk.MAX_ROTORS:
         return f"at most {bk.MAX_ROTORS} rotors"
     return None

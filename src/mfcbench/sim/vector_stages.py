@@ -32,7 +32,10 @@ import numpy as np
 from ..control.layout import NCS
 from ..dynamics import batch as bk
 from ..dynamics import indices as ix
-from ..dynamics.attitude import euler_rates, quat_to_euler
+from ..dynamics.attitude import euler_rates, quat_to_euler, quat_to_rot
+from ..dynamics.model import motor_rate
+from ..dynamics.truth import euler_accel
+from ..estimation.layout import EB_W, NES
 from ..metrics import (
     E_PHI,
     E_POS,
@@ -55,6 +58,7 @@ from ..metrics import (
     NSR,
 )
 from ..references.base import REF_POS, REF_YAW
+from ..sensors.layout import NSS, RING_W
 from ..sensors.rng import new_states
 from .contracts import (
     DG_PHI_R,
@@ -64,7 +68,9 @@ from .contracts import (
     NSENS,
     NT,
     NXH,
+    T_ACC,
     T_EUL,
+    T_EUL_ACC,
     T_EUL_RATE,
     T_POS,
     T_POWER,
@@ -79,6 +85,7 @@ __all__ = [
     "NLI",
     "allocation_lane",
     "lane_arrays",
+    "make_accel_lanes",
     "make_loaders",
     "make_truth_lane",
     "null_is_zero",
@@ -113,7 +120,17 @@ LI_KSS = 9  # first step of the steady-state window
 LI_NROT = 10  # rotors of the vehicle
 LI_MOTOR = 11  # 1 with the first-order motor model
 LI_NULL0 = 12  # 1 when the healthy mixer has no null space (allocation_lane applies), 13: fault
-NLI = 14
+LI_SPF = 14  # simulation steps per specific-force evaluation for the IMU (0: never)
+LI_NEXT_SPF = 15  # next step with a specific-force evaluation
+LI_DC = 16  # controller compute delay [steps]
+LI_FILTER = 17  # 1 with realistic sensors and a filter estimator, 0 with estimation: ideal
+LI_ORACLE = 18  # 1 with the exact (oracle) differentiator
+LI_NOW = 19  # this step's events: NOW_SAMPLE | NOW_SPF | NOW_ACC
+NLI = 20
+
+NOW_SAMPLE = 1  # a controller sample
+NOW_SPF = 2  # the specific force for the IMU
+NOW_ACC = 4  # the accelerations for the oracle
 
 _TWO_PI = 2.0 * math.pi
 
@@ -236,6 +253,68 @@ def make_truth_lane(nr: int, vb: int) -> Any:
     return truth_lane
 
 
+def make_accel_lanes(nr: int, vb: int) -> tuple[Any, Any, Any]:
+    """(spf_lane, acc_lane, motor_rows_lane) for lane j of a block scratch whose ks rows hold
+    k1 = dx/dt at x (stage 0 of :func:`mfcbench.dynamics.batch.make_rk4_parts`, the very
+    numbers of :func:`mfcbench.dynamics.model.derivatives`):
+
+    - ``spf_lane(s, j, g, truth)``: truth[T_SPF] = R^T (a + g e3) in R_B [m/s^2], R from the
+      quaternion of x, as :func:`mfcbench.dynamics.plant_stage.plant_accelerations`;
+    - ``acc_lane(s, j, pb, dx, truth)``: dx (nx,) = k1, truth[T_ACC] [m/s^2] and
+      truth[T_EUL_ACC] [rad/s^2] (eq. 3 differentiated), as plant_accelerations with NEED_ACC;
+    - ``motor_rows_lane(s, j, omega_in, dt)``: the command changed after stage 0 (first-order
+      motors): the motor rows of k1 and of xs = x + dt/2 k1 again, with stage 0's operations
+      (:func:`mfcbench.dynamics.plant_stage.plant_command_changed`)."""
+    s_x, s_xs, s_ks, s_p, s_r = bk.scratch_layout(nr)[:5]
+    nx = ix.NX_BODY + nr
+
+    @numba.njit(**_INLINE)
+    def spf_lane(s, j, g, truth):
+        q = s_x * vb + j
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_to_rot(
+            s[q + ix.X_QUAT * vb],
+            s[q + (ix.X_QUAT + 1) * vb],
+            s[q + (ix.X_QUAT + 2) * vb],
+            s[q + (ix.X_QUAT + 3) * vb],
+        )
+        k = s_ks * vb + j
+        ax = s[k + ix.X_VEL * vb]
+        ay = s[k + (ix.X_VEL + 1) * vb]
+        az = s[k + (ix.X_VEL + 2) * vb] + g
+        truth[T_SPF] = r00 * ax + r10 * ay + r20 * az
+        truth[T_SPF + 1] = r01 * ax + r11 * ay + r21 * az
+        truth[T_SPF + 2] = r02 * ax + r12 * ay + r22 * az
+
+    @numba.njit(**_INLINE)
+    def acc_lane(s, j, pb, dx, truth):
+        for k in range(nx):
+            dx[k] = s[(s_ks + k) * vb + j]
+        for k in range(3):
+            truth[T_ACC + k] = dx[ix.X_VEL + k]
+        a1, a2, a3 = euler_accel(truth, pb, dx)
+        truth[T_EUL_ACC] = a1
+        truth[T_EUL_ACC + 1] = a2
+        truth[T_EUL_ACC + 2] = a3
+
+    @numba.njit(**_INLINE)
+    def motor_rows_lane(s, j, omega_in, dt):
+        p0 = s_p * vb + j
+        wmin = s[p0 + bk.BP_WMIN * vb]
+        wmax = s[p0 + bk.BP_WMAX * vb]
+        tau = s[p0 + bk.BP_TAU * vb]
+        emot = s[p0 + bk.BP_MOTOR * vb]
+        cin = 0.5 * dt
+        for i in range(nr):
+            k = ix.X_OMEGA + i
+            xo = s[(s_x + k) * vb + j]
+            dw = motor_rate(omega_in[i], xo, wmin, wmax, tau)
+            dw = dw * (emot * s[(s_r + i * bk.NBR + bk.BR_ACTIVE) * vb + j])
+            s[(s_ks + k) * vb + j] = dw
+            s[(s_xs + k) * vb + j] = xo + cin * dw
+
+    return spf_lane, acc_lane, motor_rows_lane
+
+
 @numba.njit(**_INLINE)
 def tracking_lane(metrics, b, ms, truth, ref, i, diag, e, e_prev, dt, t0, t1, in_window):
     """true_state_metrics' tracking errors at reference row i, power and energy, the
@@ -282,9 +361,21 @@ def tracking_lane(metrics, b, ms, truth, ref, i, diag, e, e_prev, dt, t0, t1, in
         e_prev[c] = e[c]
 
 
-def lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd: int) -> list:
+def lane_arrays(
+    vb: int,
+    nx: int,
+    nmax: int,
+    nw: int,
+    nev: int,
+    depth: int,
+    nd: int,
+    ring_depth: int = 1,
+    eb_depth: int = 1,
+    cq_depth: int = 1,
+) -> list:
     """The per-lane stage arrays of one block (leading dimension vb), in the block kernel's
-    order."""
+    order: depth of the actuator delay line, then (the batch's largest) depths of the sensor
+    delay lines, the estimator buffers and the compute-delay queue."""
     ncmd = max(nmax, 4)
     z = np.zeros
     return [
@@ -322,6 +413,13 @@ def lane_arrays(vb: int, nx: int, nmax: int, nw: int, nev: int, depth: int, nd: 
         z((vb, max(nev, 1), NSR)),
         z((vb, nd)),
         new_states(vb),
+        z((vb, NSS)),
+        z((vb, NSENS, max(ring_depth, 1), RING_W)),
+        z((vb, NES)),
+        z((vb, NSENS, max(eb_depth, 1), EB_W)),
+        z((vb, NXH)),
+        z((vb, max(cq_depth, 1), ncmd + 3)),
+        z((vb, ncmd)),
     ]
 
 
