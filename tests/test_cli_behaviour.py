@@ -187,12 +187,12 @@ def test_progress_says_compiling_until_the_first_batch(
 def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The hint follows numba's index of the loop kernel: present after a run, absent when the
     cache folder is elsewhere and empty."""
-    from mfcbench.sim.loop import run_batch
+    from mfcbench.sim.loop import fly_run
     from mfcbench.sim.warmup import kernels_cached
 
     assert cli("run", MC, "--out", tmp_path / "r", "--samples", "1")[0] == 0
     assert kernels_cached()
-    monkeypatch.setattr(run_batch._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    monkeypatch.setattr(fly_run._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
     assert not kernels_cached()
 
 

@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import math
 
-from ._jit import leaf_kernel
+from ._jit import inline_leaf, leaf_kernel
 
 
-@leaf_kernel
+@inline_leaf
 def wrap_angle(a):
     """Angle wrapped into [-pi, pi) [rad]."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@leaf_kernel
+@inline_leaf
 def euler_rates(phi, theta, p, q, r):
     """(phi', theta', psi') [rad/s] from the body rates p, q, r [rad/s], eq. (3)."""
     sph = math.sin(phi)
@@ -37,7 +37,7 @@ def attitude_error_angle(phi_a, theta_a, psi_a, phi_b, theta_b, psi_b):
     return 2.0 * math.atan2(math.sqrt(x * x + y * y + z * z), abs(w))
 
 
-@leaf_kernel
+@inline_leaf
 def _quat(phi, theta, psi):
     cr = math.cos(0.5 * phi)
     sr = math.sin(0.5 * phi)

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from ..sim.contracts import LEVEL_U
 from .geometry import Airframe
 
@@ -81,7 +81,7 @@ def check_mixer(theta: NDArray[np.float64], what: str = "layout") -> float:
     return cond
 
 
-@leaf_kernel
+@inline_leaf
 def _max_step(base, direction, lo, hi):
     """Largest k in [0, 1] with lo <= base + k direction <= hi (0 if base is infeasible)."""
     k = 1.0
@@ -288,7 +288,7 @@ class Mixer:
         return out
 
 
-@leaf_kernel
+@inline_leaf
 def allocation_stage(level, cmd, pinv, null, null3, theta, lo, hi, work, omega_cmd, u_applied):
     """The allocation stage of the closed loop: a command at ``level`` -> omega_cmd (nmax,)
     [rad/s] and the inputs it delivers on the nominal mixer, u_applied = Theta omega_cmd^2

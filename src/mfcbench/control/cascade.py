@@ -437,7 +437,7 @@ def attitude_stage(
     return LEVEL_U
 
 
-@leaf_kernel
+@inline_leaf
 def built_in_command(
     j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
 ):

@@ -69,7 +69,7 @@ from .layout import (
 )
 
 
-@leaf_kernel
+@inline_leaf
 def sat(v):
     """Unit saturation, the boundary-layer replacement of sign()."""
     return min(1.0, max(-1.0, v))
@@ -110,7 +110,7 @@ def algebraic_estimate(ch, wy, wv, buf_yd, buf_v, nbuf):
     return f
 
 
-@inline_leaf
+@leaf_kernel
 def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, dt, g_ff):
     """Advance channel ``ch`` by one controller sample and return its input u_q.
 

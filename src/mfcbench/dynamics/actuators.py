@@ -10,13 +10,13 @@ not here: it is the first-order motor state of the plant (RK4-integrated).
 
 from __future__ import annotations
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from .indices import P_NROT, P_OMEGA_MAX, P_OMEGA_MIN
 
 __all__ = ["actuators_init", "actuators_stage"]
 
 
-@leaf_kernel
+@inline_leaf
 def actuators_init(omega_hold, ring):
     """Fill the delay line with the held rotor speeds (nmax,)."""
     for r in range(ring.shape[0]):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import kernel, piece
+from .._jit import piece
 
 __all__ = [
     "euler_rates",
@@ -27,7 +27,7 @@ __all__ = [
 ]
 
 
-@kernel
+@piece
 def euler_to_rot(phi, theta, psi):
     """R = Rz(psi) Ry(theta) Rx(phi), eq. (1), as (r00, r01, r02, r10, ..., r22) (row major)."""
     sph = math.sin(phi)
@@ -68,7 +68,7 @@ def quat_to_rot(qw, qx, qy, qz):
     )
 
 
-@kernel
+@piece
 def rot_to_euler(r00, r10, r20, r21, r22):
     """(phi, theta, psi) of eq. (1) from the entries of R: theta = atan2(-r20, hypot(r00, r10))
     (accurate near +-pi/2, where asin is not), phi = atan2(r21, r22), psi = atan2(r10, r00) in
@@ -80,14 +80,14 @@ def rot_to_euler(r00, r10, r20, r21, r22):
     return phi, theta, psi
 
 
-@kernel
+@piece
 def quat_to_euler(qw, qx, qy, qz):
     """(phi, theta, psi) of eq. (1) from a quaternion (any norm)."""
     r00, _, _, r10, _, _, r20, r21, r22 = quat_to_rot(qw, qx, qy, qz)
     return rot_to_euler(r00, r10, r20, r21, r22)
 
 
-@kernel
+@piece
 def euler_to_quat(phi, theta, psi):
     """Unit quaternion of R = Rz(psi) Ry(theta) Rx(phi): q = q_z(psi) (x) q_y(theta) (x) q_x(phi),
     with q_w >= 0 at zero angles."""
@@ -116,7 +116,7 @@ def quat_derivative(qw, qx, qy, qz, p, q, r):
     )
 
 
-@kernel
+@piece
 def euler_rates(phi, theta, p, q, r):
     """(phi', theta', psi') from the body rates, eq. (3) (singular at theta = +-pi/2)."""
     sph = math.sin(phi)

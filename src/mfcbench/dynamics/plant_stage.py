@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from ..sim.contracts import NEED_ACC, NEED_SPF, T_ACC, T_EUL_ACC, T_POWER, T_SPF
 from .attitude import euler_to_rot, quat_to_rot
 from .indices import (
@@ -125,7 +125,7 @@ def plant_command_changed(x, p, omega_in, dx):
     return True
 
 
-@leaf_kernel
+@inline_leaf
 def plant_step(x, dt, p, rot, omega_in, dist, have_dx, dx, k1, k2, k3, k4, xs, omega_scratch):
     """One RK4 step of eqs. (1)-(10) or (19) with omega_in and dist held (in place). With
     ``have_dx``, dx already holds dx/dt at x under the same omega_in, dist and rotor table

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel, leaf_kernel
+from .._jit import kernel, leaf_kernel, piece
 from .attitude import euler_rates, euler_to_rot, quat_to_euler
 from .indices import (
     MODEL_SIMPLIFIED,
@@ -44,7 +44,7 @@ from .model import derivatives
 __all__ = ["euler_accel", "truth_into", "truth_rows"]
 
 
-@kernel
+@piece
 def _wrap(a):
     """Angle into [-pi, pi) (only used for the simplified model's integrated yaw)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 
 
 @leaf_kernel
@@ -28,7 +28,7 @@ def quat_from_euler(phi, theta, psi):
     )
 
 
-@leaf_kernel
+@inline_leaf
 def rot_from_quat(w, x, y, z):
     """Rotation matrix body -> R_E, row major (r00, r01, ..., r22)."""
     return (
@@ -44,7 +44,7 @@ def rot_from_quat(w, x, y, z):
     )
 
 
-@leaf_kernel
+@inline_leaf
 def euler_from_quat(w, x, y, z):
     """(phi, theta, psi) of eq. (1): phi = atan2(r21, r22), theta = -asin(r20),
     psi = atan2(r10, r00)."""
@@ -56,7 +56,7 @@ def euler_from_quat(w, x, y, z):
     return math.atan2(r21, r22), -math.asin(min(1.0, max(-1.0, r20))), math.atan2(r10, r00)
 
 
-@leaf_kernel
+@inline_leaf
 def quat_mul(aw, ax, ay, az, bw, bx, by, bz):
     """Hamilton product a (x) b."""
     return (
@@ -67,7 +67,7 @@ def quat_mul(aw, ax, ay, az, bw, bx, by, bz):
     )
 
 
-@leaf_kernel
+@inline_leaf
 def quat_exp(a, b, c):
     """exp of the rotation vector (a, b, c) [rad]: (cos(|v|/2), sin(|v|/2) v/|v|), by its Taylor
     series to |v|^4 (error below 1e-12 for |v| < 0.05 rad, i.e. 50 rad/s at 1 kHz)."""
@@ -77,7 +77,7 @@ def quat_exp(a, b, c):
     return cw, s * a, s * b, s * c
 
 
-@leaf_kernel
+@inline_leaf
 def quat_normalize(es, i):
     """Normalise the quaternion stored at es[i:i+4] in place."""
     n = 1.0 / math.sqrt(es[i] ** 2 + es[i + 1] ** 2 + es[i + 2] ** 2 + es[i + 3] ** 2)
@@ -105,7 +105,7 @@ def body_rates_eq3(phi, theta, dphi, dtheta, dpsi):
     return dphi - sth * dpsi, cph * dtheta + sph * cth * dpsi, -sph * dtheta + cph * cth * dpsi
 
 
-@leaf_kernel
+@inline_leaf
 def wrap_pi(a):
     """Angle wrapped into (-pi, pi]."""
     return math.pi - (math.pi - a) % (2.0 * math.pi)

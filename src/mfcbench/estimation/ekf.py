@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from .attitude import quat_exp, quat_from_euler, quat_mul, quat_normalize, rot_from_quat, wrap_pi
 from .inertial import strapdown
 from .layout import (
@@ -215,7 +215,7 @@ def ekf_propagate_cov(ep, es):
     es[ES_TCOV] = 0.0
 
 
-@leaf_kernel
+@inline_leaf
 def _begin(ep, es):
     ekf_propagate_cov(ep, es)
     for i in range(NX_ERR):

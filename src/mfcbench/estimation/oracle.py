@@ -8,13 +8,13 @@ the truth there, which is what makes it an oracle (tests against closed-form res
 
 from __future__ import annotations
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf
 from ..sim.contracts import T_ACC, T_EUL_ACC, XH_ACC, XH_EUL_ACC
 
 __all__ = ["oracle_accelerations"]
 
 
-@leaf_kernel
+@inline_leaf
 def oracle_accelerations(truth, xhat):
     for k in range(3):
         xhat[XH_ACC + k] = truth[T_ACC + k]

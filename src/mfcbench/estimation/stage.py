@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from ..sensors.layout import (
     M_ACC,
     M_BARO,
@@ -124,7 +124,7 @@ def estimator_init(ep, es, eb, xinit, xhat):
         cf_init(ep, es, xinit)
 
 
-@leaf_kernel
+@inline_leaf
 def _stamp_step(t, dt):
     return math.floor(t / dt + 0.5)
 

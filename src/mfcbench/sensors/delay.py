@@ -9,11 +9,11 @@ which depth > latency keeps intact. Called every simulation step for every enabl
 
 from __future__ import annotations
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from .layout import RG_STAMP, RG_VAL, RG_VALID
 
 
-@leaf_kernel
+@inline_leaf
 def ring_slot(ring, s, slot, taken, t):
     """Open this step's slot (``step % depth``, computed once per step by the caller) of sensor
     s: mark it taken (stamp t [s]) or empty; the sampling kernel then fills ring[s, slot,

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from .delay import ring_read, ring_slot
 from .heading import baro_init, baro_sample, heading_sample
 from .imu import imu_init, imu_sample
@@ -57,7 +57,7 @@ from .layout import (
 from .position import position_init, position_sample
 
 
-@leaf_kernel
+@inline_leaf
 def due(step, period):
     """True when a sample instant n * period (in steps, period >= 1) falls in (step - 1, step]
     (1e-9 absorbs the rounding of instants that fall on a step). A whole period takes the

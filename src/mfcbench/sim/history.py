@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from ..references.base import REF_POS, REF_YAW
 from .contracts import (
     DG_FHAT,
@@ -59,7 +59,7 @@ def write_history(h, b, row, t, truth, rotor, n, ref, i, diag, u, energy, ee):
         h[b, row, H_OMEGA + i2] = rotor[i2] if i2 < n else 0.0
 
 
-@leaf_kernel
+@inline_leaf
 def history_fill_nan(h, b, row, stride, dt):
     """Rows from ``row`` on repeat NaN (a diverged run: plots show the gap), with their times."""
     for r2 in range(row, h.shape[1]):

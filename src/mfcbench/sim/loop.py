@@ -27,9 +27,12 @@ The loop knows nothing of scenarios or files; :mod:`mfcbench.sim.batch` builds i
 
 from __future__ import annotations
 
-import numpy as np
+from typing import Any
 
-from .._jit import kernel, leaf_kernel
+import numpy as np
+from numpy.typing import NDArray
+
+from .._jit import leaf_kernel
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import attitude_stage, built_in_command, cascade_init
 from ..control.layout import NCS
@@ -117,50 +120,45 @@ from .metrics_stage import (
     true_state_metrics,
 )
 
-__all__ = ["run_batch"]
+__all__ = ["fly_run", "run_batch"]
 
 
-@kernel
-def _max_steps(lim, col):
-    m = 0
-    for b in range(lim.shape[0]):
-        m = max(m, int(lim[b, col]))
-    return m
+def _max_steps(lim: NDArray[np.float64], col: int) -> int:
+    return max(0, int(lim[:, col].max())) if lim.shape[0] else 0
 
 
-@kernel
 def run_batch(
-    p,
-    rot,
-    rot_fault,
-    x0,
-    gains,
-    opts,
-    alg_w,
-    pinv,
-    null,
-    null3,
-    theta,
-    sig_lo,
-    sig_hi,
-    refs,
-    ref_id,
-    dist,
-    noise_std,
-    noise_bias,
-    sp,
-    ep,
-    seeds,
-    lim,
-    mplan,
-    out_metrics,
-    out_hist,
-    plug_step,
-    plug_params,
-    plug_state0,
-    plug_nominal,
-    out_status,
-):
+    p: NDArray[np.float64],
+    rot: NDArray[np.float64],
+    rot_fault: NDArray[np.float64],
+    x0: NDArray[np.float64],
+    gains: NDArray[np.float64],
+    opts: NDArray[np.float64],
+    alg_w: NDArray[np.float64],
+    pinv: NDArray[np.float64],
+    null: NDArray[np.float64],
+    null3: NDArray[np.float64],
+    theta: NDArray[np.float64],
+    sig_lo: NDArray[np.float64],
+    sig_hi: NDArray[np.float64],
+    refs: NDArray[np.float64],
+    ref_id: NDArray[np.int64],
+    dist: NDArray[np.float64],
+    noise_std: NDArray[np.float64],
+    noise_bias: NDArray[np.float64],
+    sp: NDArray[np.float64],
+    ep: NDArray[np.float64],
+    seeds: NDArray[np.int64],
+    lim: NDArray[np.float64],
+    mplan: NDArray[np.float64],
+    out_metrics: NDArray[np.float64],
+    out_hist: NDArray[np.float64],
+    plug_step: Any,
+    plug_params: NDArray[np.float64],
+    plug_state0: NDArray[np.float64],
+    plug_nominal: NDArray[np.float64],
+    out_status: NDArray[np.int64],
+) -> None:
     """Simulate B closed-loop runs. Shapes: p (B, NP); rot, rot_fault (B, nmax, NRC); x0 (B, nx);
     gains (B, 6, NG); opts (B, NO); alg_w (B, 2, NW); pinv (B, 2, nmax, 4), null and null3
     (B, 2, nmax, k) and theta (B, 2, 4, nmax) for the healthy [0] and fault [1] mixers of the
@@ -175,7 +173,11 @@ def run_batch(
     (L_CTRL_FAMILY = CTRL_PLUGIN): plug_step the compiled step (a numba cfunc, first-class
     function of control.registry.STEP_SIGNATURE; one per call of run_batch), plug_params (B, P),
     plug_state0 (B, S) the state after init, plug_nominal (B, NNOM); out_status (B,) the
-    step's failure status (0: none; the run then stops as diverged at that sample)."""
+    step's failure status (0: none; the run then stops as diverged at that sample).
+
+    Python over the runs, :func:`fly_run` (compiled) for each: the step loop is compiled once,
+    as one kernel, instead of once more inside a compiled batch loop that would link (and
+    LLVM re-optimise) the whole closed loop a second time. The call costs about 20 us per run."""
     nb = x0.shape[0]
     nx = x0.shape[1]
     nmax = rot.shape[1]
@@ -237,7 +239,7 @@ def run_batch(
         # the run's step events of the reference (a view made here: a leaf kernel cannot)
         n_ev = int(mplan[b, MP_NEV])
         steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
-        _fly(
+        fly_run(
             b,
             p,
             rot,
@@ -319,7 +321,7 @@ def run_batch(
 
 
 @leaf_kernel
-def _fly(
+def fly_run(
     b,
     p,
     rot,

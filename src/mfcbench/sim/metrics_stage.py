@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from ..angles import attitude_error_angle, wrap_angle
 from ..metrics import (
     E_PHI,
@@ -81,7 +81,7 @@ EE_NORM = 7  # |position|, |velocity|, attitude angle (3)
 NEE = 10
 
 
-@leaf_kernel
+@inline_leaf
 def _accumulate(metrics, b, base0, e_prev, e, t0, t1):
     half = 0.5 * (t1 - t0)
     for c in range(e.shape[0]):
@@ -97,7 +97,7 @@ def _accumulate(metrics, b, base0, e_prev, e, t0, t1):
         e_prev[c] = e[c]
 
 
-@leaf_kernel
+@inline_leaf
 def accumulate_tracking(metrics, b, e_prev, e, t0, t1):
     """Trapezoid on [t0, t1] of e^2, |e|, t|e| for each error channel, running max and final
     value (docs/metrics.md); e_prev takes the new values."""
@@ -120,7 +120,7 @@ def tracking_errors(truth, ref, i, diag, e):
     e[E_THETA] = diag[DG_THETA_R] - truth[T_EUL + 1]
 
 
-@leaf_kernel
+@inline_leaf
 def power_metrics(metrics, b, ms, truth, dt):
     """Rotor energy (trapezoid over the step of length dt [s]) and peak power [W]."""
     pw = truth[T_POWER]
@@ -130,7 +130,7 @@ def power_metrics(metrics, b, ms, truth, dt):
         metrics[b, M_PEAK_POWER] = pw
 
 
-@leaf_kernel
+@inline_leaf
 def control_metrics(metrics, b, ms, u, u_last, weight, saturated):
     """Effort int u^2 dt (u held for ``weight`` seconds), chattering sum |u_k - u_k-1| and the
     count of saturated samples; u_last takes u."""
@@ -254,7 +254,7 @@ def step_response_finish(metrics, b, sr, steps, n_events):
     metrics[b, M_HAS_STEP] = 1.0 if n_events > 0 else 0.0
 
 
-@leaf_kernel
+@inline_leaf
 def true_state_metrics(
     metrics, b, ms, truth, ref, step, diag, e, e_prev, dt, t0, t1, k_ss, sr, steps, n_events, band
 ):

@@ -25,9 +25,9 @@ def kernels_cached() -> bool:
     first call loads it, in about a second, instead of compiling). The cache does not notice
     edits in the kernel's callees (``make clean-cache``), so this is a hint for messages and
     for the decision to warm up, never a guarantee."""
-    from .loop import run_batch
+    from .loop import fly_run
 
-    dispatcher: Any = run_batch
+    dispatcher: Any = fly_run
     try:
         return bool(dispatcher._cache._cache_file._load_index())
     except Exception:  # numba internals moved: assume nothing is cached
