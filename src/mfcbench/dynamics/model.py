@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel, leaf_kernel, piece
+from .._jit import inline_leaf, kernel, leaf_kernel, piece
 from .attitude import euler_to_rot, quat_derivative, quat_to_rot
 from .indices import (
     D_FORCE,
@@ -382,7 +382,7 @@ def project_state(x, p):
             x[X_OMEGA + i] = rotor_speed(x[X_OMEGA + i], wmin, wmax)
 
 
-@leaf_kernel
+@inline_leaf
 def rk4_step(x, dt, p, rot, cmd, dist, k1, k2, k3, k4, xs, omega):
     """One classical RK4 step of length dt [s] with cmd and dist held (zero-order hold), in place,
     then :func:`project_state` (unit quaternion, motor speeds within their limits).

@@ -11,7 +11,7 @@ import math
 from .._jit import inline_leaf, leaf_kernel
 
 
-@leaf_kernel
+@inline_leaf
 def quat_from_euler(phi, theta, psi):
     """q = qz(psi) (x) qy(theta) (x) qx(phi), the quaternion of eq. (1)."""
     cr = math.cos(0.5 * phi)

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 from .attitude import (
     euler_from_quat,
     quat_exp,
@@ -72,7 +72,7 @@ from .layout import (
 )
 
 
-@leaf_kernel
+@inline_leaf
 def cf_init(ep, es, xinit):
     for i in range(3):
         es[ES_P + i] = xinit[i]
@@ -94,7 +94,7 @@ def cf_init(ep, es, xinit):
     es[ES_OQ + 3] = z
 
 
-@leaf_kernel
+@inline_leaf
 def cf_imu(ep, es, eb_row, gx, gy, gz, ax, ay, az, T):
     """Current-time attitude and output position/velocity over one IMU interval; stores the
     world acceleration and the yaw estimate in the IMU sample's buffer row eb_row."""
@@ -165,7 +165,7 @@ def cf_imu(ep, es, eb_row, gx, gy, gz, ax, ay, az, T):
             es[ES_VPREV + i] = es[ES_OV + i]
 
 
-@leaf_kernel
+@inline_leaf
 def cf_heading(ep, es, eb_imu, stamp_step, yaw):
     """Heading correction from a sample valid at stamp_step (yaw estimate of that step from the
     IMU history when it is still there, else the current one)."""
@@ -200,7 +200,7 @@ def cf_heading(ep, es, eb_imu, stamp_step, yaw):
     es[ES_BG + 2] -= kb * r22
 
 
-@leaf_kernel
+@inline_leaf
 def cf_kf_predict(ep, es, awx, awy, awz, T):
     """Horizon position/velocity prediction over T with the stored world acceleration."""
     q = ep[E_Q_ACC]

@@ -61,7 +61,7 @@ _PH = ES_SCRATCH  # 15: P H^T of a scalar update
 _DX = ES_SCRATCH + 15  # 15: error-state correction of a measurement group
 
 
-@leaf_kernel
+@inline_leaf
 def ekf_init(ep, es, xinit):
     """Nominal state from xinit (position, velocity, euler), zero biases, P = diag(E_P0)."""
     for i in range(3):
@@ -85,7 +85,7 @@ def ekf_init(ep, es, xinit):
     es[ES_TCOV] = 0.0
 
 
-@leaf_kernel
+@inline_leaf
 def ekf_predict(ep, es, gx, gy, gz, ax, ay, az, T):
     """Strapdown of the nominal state over T with the IMU sample; Jacobian accumulation."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22, fx, fy, fz = strapdown(
@@ -282,7 +282,7 @@ def _inject(es):
     quat_normalize(es, ES_Q)
 
 
-@leaf_kernel
+@inline_leaf
 def ekf_fuse_position(ep, es, px, py, pz):
     _begin(ep, es)
     _unit_update(es, 0, px - es[ES_P], ep[E_R_POS])
@@ -291,7 +291,7 @@ def ekf_fuse_position(ep, es, px, py, pz):
     _inject(es)
 
 
-@leaf_kernel
+@inline_leaf
 def ekf_fuse_velocity(ep, es, vx, vy, vz):
     _begin(ep, es)
     _unit_update(es, 3, vx - es[ES_V], ep[E_R_VEL])
@@ -300,7 +300,7 @@ def ekf_fuse_velocity(ep, es, vx, vy, vz):
     _inject(es)
 
 
-@leaf_kernel
+@inline_leaf
 def ekf_fuse_heading(ep, es, yaw):
     _begin(ep, es)
     r00, _, _, r10, _, _, r20, _, _ = rot_from_quat(
@@ -314,7 +314,7 @@ def ekf_fuse_heading(ep, es, yaw):
     _inject(es)
 
 
-@leaf_kernel
+@inline_leaf
 def ekf_fuse_baro(ep, es, z):
     _begin(ep, es)
     _unit_update(es, 2, z - es[ES_P + 2], ep[E_R_BARO])

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf
 from .gauss import gauss
 from .layout import (
     SP_BARO_BIAS,
@@ -27,13 +27,13 @@ from .layout import (
 )
 
 
-@leaf_kernel
+@inline_leaf
 def wrap_pi(a):
     """Angle wrapped into (-pi, pi]."""
     return math.pi - (math.pi - a) % (2.0 * math.pi)
 
 
-@leaf_kernel
+@inline_leaf
 def heading_sample(truth, sp, vals, rng):
     y = truth[T_EUL + 2] + sp[SP_HDG_BIAS]
     if sp[SP_HDG_STD] > 0.0:
@@ -41,14 +41,14 @@ def heading_sample(truth, sp, vals, rng):
     vals[0] = wrap_pi(y)
 
 
-@leaf_kernel
+@inline_leaf
 def baro_init(sp, ss, rng):
     ss[SS_BARO_GM] = 0.0
     if sp[SP_BARO_GM_STD] > 0.0:
         ss[SS_BARO_GM] = sp[SP_BARO_GM_STD] * gauss(rng)
 
 
-@leaf_kernel
+@inline_leaf
 def baro_sample(truth, sp, ss, vals, rng):
     y = truth[T_POS + 2] + sp[SP_BARO_BIAS] + ss[SS_BARO_GM]
     if sp[SP_BARO_STD] > 0.0:

@@ -18,7 +18,7 @@ is > 0.
 
 from __future__ import annotations
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf
 from .gauss import gauss
 from .layout import (
     SP_ACC_BIAS,
@@ -40,7 +40,7 @@ from .layout import (
 )
 
 
-@leaf_kernel
+@inline_leaf
 def imu_init(sp, ss, rng):
     """Biases at the run start: constant + turn-on draw (gyro x y z, then acc x y z)."""
     for i in range(3):
@@ -55,7 +55,7 @@ def imu_init(sp, ss, rng):
         ss[SS_ACC_BIAS + i] = b
 
 
-@leaf_kernel
+@inline_leaf
 def imu_sample(truth, sp, ss, vals, rng):
     """One IMU sample into vals[0:3] (gyro [rad/s]) and vals[3:6] (acc [m/s^2])."""
     gr = sp[SP_GYRO_RANGE]

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf
 from .gauss import gauss
 from .layout import (
     SP_POS_BIAS,
@@ -30,7 +30,7 @@ from .layout import (
 )
 
 
-@leaf_kernel
+@inline_leaf
 def position_init(sp, ss, rng):
     """Gauss-Markov errors drawn from their stationary law (x y z where its std is > 0)."""
     for i in range(3):
@@ -39,7 +39,7 @@ def position_init(sp, ss, rng):
             ss[SS_POS_GM + i] = sp[SP_POS_GM_STD + i] * gauss(rng)
 
 
-@leaf_kernel
+@inline_leaf
 def position_sample(truth, sp, ss, vals, rng):
     """One sample into vals[0:3] (position [m]) and vals[3:6] (velocity [m/s] or 0)."""
     for i in range(3):
