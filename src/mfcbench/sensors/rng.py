@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from .._jit import leaf_kernel
+from .._jit import inline_leaf, leaf_kernel
 
 __all__ = [
     "RNG_W",
@@ -79,7 +79,7 @@ def _twist(st):
     st[RNG_INDEX] = 0
 
 
-@leaf_kernel
+@inline_leaf
 def _next32(st):
     """The next tempered 32-bit word (get_next_int32), as an int64 in [0, 2**32)."""
     if st[RNG_INDEX] >= _N:
@@ -94,7 +94,7 @@ def _next32(st):
     return y
 
 
-@leaf_kernel
+@inline_leaf
 def rng_random(st):
     """np.random.random(): a double in [0, 1) from 53 random bits."""
     a = float(_next32(st) >> 5)
