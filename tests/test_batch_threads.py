@@ -115,3 +115,26 @@ def test_a_runs_packed_arrays_do_not_depend_on_the_other_runs() -> None:
             elif k != 14:
                 assert isinstance(a, np.ndarray) and isinstance(w, np.ndarray)
                 assert np.array_equal(a[0], w[b], equal_nan=True), (b, k)
+
+
+def test_packing_kept_from_an_earlier_batch_equals_packing_anew() -> None:
+    """What simulate_runs keeps across calls (each plant's packed arrays, the sampled
+    reference) gives the arrays of a first call: the same runs packed with the caches empty,
+    then again with them full, and beside a plant equal to one of them but another object."""
+    specs = _specs()
+    for cache in (batch._PACKED_PLANTS, batch._REFERENCE_SAMPLES):
+        cache.values.clear()
+    first = _packed(specs)
+    assert batch._PACKED_PLANTS.values and batch._REFERENCE_SAMPLES.values
+    again = _packed(specs)
+    ref = Trajectory3D(Circle((0, 0, 2), 1.5, 10.0, ramp_time=1.0), YawRate(0.2))  # _specs'
+    twin = replace(specs[0], plant=replace(specs[0].plant), reference=ref)
+    beside = _packed([twin, *specs[1:]])
+    for other in (again, beside):
+        for k in range(25):
+            if k == 13:  # the sampled references, by ref_id (the twin's is another object)
+                for b in range(len(specs)):
+                    a, w = first[13][first[14][b]], other[13][other[14][b]]  # type: ignore[index]
+                    assert np.array_equal(a, w)
+            elif k != 14:
+                assert np.array_equal(first[k], other[k], equal_nan=True), k  # type: ignore[arg-type]

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pytest
@@ -102,6 +104,38 @@ def test_constant_and_composite_wind() -> None:
         ConstantWind((3.0, -1.0, 0.0)).sample(t, np.random.default_rng(0), **NO_FLIGHT)[-1],
         [3.0, -1.0, 0.0],
     )
+
+
+@dataclass(frozen=True)
+class _Drawing:
+    """A wind model of a user's that draws from the generator (one normal per sample)."""
+
+    def sample(self, t: Any, rng: np.random.Generator, **_: Any) -> NDArray[np.float64]:
+        return np.outer(rng.standard_normal(np.size(t)), (0.0, 1.0, 0.0))
+
+
+@pytest.mark.parametrize("varying", [False, True])
+def test_prepared_wind_draws_what_sample_draws(varying: bool) -> None:
+    """CompositeWind.prepare computes what every draw shares once (deterministic parts,
+    Dryden filters); each realization then equals sample's with the same generator, bit for
+    bit, on both Dryden paths, with a drawing model between the Dryden parts, draw after draw."""
+    t = np.arange(0.0, 30.0, 0.01)
+    speed = 3.0 + np.sin(t) if varying else 3.0  # the time-varying recursion, or lfilter
+    flight = {"airspeed_m_s": speed, "altitude_m": 20.0 + 0.1 * t if varying else 20.0}
+    composite = CompositeWind(
+        [
+            ConstantWind((2.0, 0.0, 0.0)),
+            DrydenTurbulence("moderate", mean_wind=(2.0, 0.0, 0.0)),
+            _Drawing(),
+            OneMinusCosineGust(5.0, 2.0, (0.0, 0.0, 4.0)),
+            DrydenTurbulence("light"),
+        ]
+    )
+    prepared = composite.prepare(t, **flight)
+    direct, reused = np.random.default_rng(3), np.random.default_rng(3)
+    for _ in range(3):
+        expected = composite.sample(t, direct, **flight)
+        np.testing.assert_array_equal(prepared.sample(reused), expected)
 
 
 # --- Dryden turbulence -------------------------------------------------------------------------

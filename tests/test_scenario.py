@@ -207,6 +207,39 @@ def test_build_spec_is_deterministic(minimal: Scenario) -> None:
     assert other.dist is not None and not np.array_equal(first.dist, other.dist)
 
 
+def test_build_spec_shares_what_tasks_share_and_builds_what_a_fresh_scenario_builds(
+    minimal: Scenario,
+) -> None:
+    """build_spec keeps per scenario what does not change between tasks (per case: the
+    nominal airframe, the noise, sensing; per case and sample: the plant; per case and
+    controller: the configuration): each spec equals the one a scenario object of its own
+    builds, and the tasks that face the same sample or fly the same controller share the
+    objects (the batch then packs them once)."""
+    tasks = plan_tasks(minimal)
+    shared = [build_spec(minimal, t) for t in reversed(tasks)][::-1]  # any order
+    for task, spec in zip(tasks, shared, strict=True):
+        alone = build_spec(minimal.model_copy(deep=True), task)  # an empty memo
+        assert spec.plant == alone.plant and spec.nominal == alone.nominal
+        assert spec.controller == alone.controller and spec.seed == alone.seed
+        assert (spec.sensors, spec.estimation) == (alone.sensors, alone.estimation)
+        for a, b in ((spec.dist, alone.dist), (spec.noise_std, alone.noise_std),
+                     (spec.noise_bias, alone.noise_bias)):  # fmt: skip
+            assert (a is None) == (b is None)
+            if a is not None:
+                np.testing.assert_array_equal(a, b)
+        assert spec.fault_effectiveness == alone.fault_effectiveness
+    pairs = zip(tasks, shared, strict=True)
+    by = {(t.case_index, t.controller_index, t.sample): s for t, s in pairs}
+    assert by[0, 0, 1].plant is by[0, 1, 1].plant  # one sample, two controllers
+    assert by[0, 0, 1].plant != by[0, 0, 2].plant
+    assert by[0, 0, 1].controller is by[0, 0, 2].controller  # one controller, two samples
+    assert by[0, 0, 1].nominal is by[0, 1, 2].nominal
+    assert by[1, 0, 0].plant.model == "simplified" and by[0, 0, 0].plant.model == "full"
+    noise = by[0, 0, 0].noise_std
+    assert noise is not None and not noise.flags.writeable  # shared: read-only
+    assert by[1, 0, 0].noise_std is None
+
+
 def test_disturbance_array_layout(minimal: Scenario) -> None:
     tasks = plan_tasks(minimal)
     pid = build_spec(minimal, tasks[0])

@@ -28,9 +28,11 @@ __all__ = [
     "W20_BY_INTENSITY",
     "CompositeWind",
     "ConstantWind",
+    "DrydenFilters",
     "DrydenTurbulence",
     "Intensity",
     "OneMinusCosineGust",
+    "PreparedWind",
     "WindModel",
     "WindSteps",
     "dryden_length_scales",
@@ -316,9 +318,15 @@ def _filters_loop(
     tau_u: FloatArray, tau_v: FloatArray, tau_w: FloatArray, z0: FloatArray, innov: FloatArray
 ) -> FloatArray:
     """Time-varying coefficients (one set per step), plain recursion."""
-    a_u, b_u = _first_order(tau_u)
-    phi_v, l_v = _second_order(tau_v)
-    phi_w, l_w = _second_order(tau_w)
+    coeffs = _loop_coefficients(np.column_stack([tau_u, tau_v, tau_w]))
+    return _recursion(coeffs, np.asarray(z0, np.float64), innov)
+
+
+def _loop_coefficients(tau: FloatArray) -> FloatArray:
+    """The (N-1, 16) rows of ``_recursion`` for the (N-1, 3) normalised steps tau (u, v, w)."""
+    a_u, b_u = _first_order(tau[:, 0])
+    phi_v, l_v = _second_order(tau[:, 1])
+    phi_w, l_w = _second_order(tau[:, 2])
     coeffs = np.column_stack(
         [
             a_u,
@@ -333,7 +341,7 @@ def _filters_loop(
             l_w[:, 1, 1],
         ]
     )
-    return _recursion(np.ascontiguousarray(coeffs), np.asarray(z0, np.float64), innov)
+    return np.ascontiguousarray(coeffs)
 
 
 @kernel
@@ -443,6 +451,29 @@ class DrydenTurbulence:
         cx, cy = (mx / horizontal, my / horizontal) if horizontal > 1e-9 else (1.0, 0.0)
         return np.array([[cx, cy, 0.0], [-cy, cx, 0.0], [0.0, 0.0, 1.0]])
 
+    def prepare(
+        self, t: ArrayLike, *, airspeed_m_s: ArrayLike, altitude_m: ArrayLike
+    ) -> DrydenFilters:
+        """The filters on the grid ``t`` for this airspeed and altitude (everything but the
+        random draws): :meth:`DrydenFilters.sample` then draws realizations, each the same as
+        ``sample`` with that generator, without computing the filters again."""
+        tt = _time_grid(t, increasing=True)
+        n = tt.size
+        if n == 0:
+            return DrydenFilters(self, 0, np.zeros((0, 3)), None, None)
+        speed = np.maximum(_per_sample(airspeed_m_s, n, "airspeed_m_s"), MIN_AIRSPEED_M_S)
+        altitude = _per_sample(altitude_m, n, "altitude_m")
+        lengths = np.column_stack(dryden_length_scales(altitude))
+        sigmas = np.column_stack(self.sigmas(altitude))
+        # tau_k = V_k dt_k / L_k per step; (nearly) constant tau -> vectorised lfilter path.
+        tau = speed[:-1, None] * np.diff(tt)[:, None] / lengths[:-1]
+        if n < 3 or np.allclose(tau, tau[0], rtol=1e-9, atol=0.0):
+            tau0 = tau.mean(axis=0) if n > 1 else np.ones(3)
+            return DrydenFilters(
+                self, n, sigmas, (float(tau0[0]), float(tau0[1]), float(tau0[2])), None
+            )
+        return DrydenFilters(self, n, sigmas, None, _loop_coefficients(tau))
+
     def sample_components(
         self,
         t: ArrayLike,
@@ -452,24 +483,8 @@ class DrydenTurbulence:
         altitude_m: ArrayLike,
     ) -> FloatArray:
         """Turbulence (u, v, w) in wind axes [m/s], (N, 3), without the mean wind."""
-        tt = _time_grid(t, increasing=True)
-        n = tt.size
-        if n == 0:
-            return np.zeros((0, 3))
-        speed = np.maximum(_per_sample(airspeed_m_s, n, "airspeed_m_s"), MIN_AIRSPEED_M_S)
-        altitude = _per_sample(altitude_m, n, "altitude_m")
-        lengths = np.column_stack(dryden_length_scales(altitude))
-        sigmas = np.column_stack(self.sigmas(altitude))
-        z0 = rng.standard_normal(5)
-        innov = rng.standard_normal((n - 1, 5))
-        # tau_k = V_k dt_k / L_k per step; (nearly) constant tau -> vectorised lfilter path.
-        tau = speed[:-1, None] * np.diff(tt)[:, None] / lengths[:-1]
-        if n < 3 or np.allclose(tau, tau[0], rtol=1e-9, atol=0.0):
-            tau0 = tau.mean(axis=0) if n > 1 else np.ones(3)
-            unit = _filters_fast((float(tau0[0]), float(tau0[1]), float(tau0[2])), z0, innov)
-        else:
-            unit = _filters_loop(tau[:, 0], tau[:, 1], tau[:, 2], z0, innov)
-        return unit * sigmas
+        filters = self.prepare(t, airspeed_m_s=airspeed_m_s, altitude_m=altitude_m)
+        return filters.sample_components(rng)
 
     def sample(
         self,
@@ -480,8 +495,41 @@ class DrydenTurbulence:
         altitude_m: ArrayLike,
     ) -> FloatArray:
         """Wind velocity in the Earth frame [m/s], (N, 3): mean wind + rotated (u, v, w)."""
-        comps = self.sample_components(t, rng, airspeed_m_s=airspeed_m_s, altitude_m=altitude_m)
-        return comps @ self.wind_axes() + np.asarray(self.mean_wind, dtype=np.float64)
+        return self.prepare(t, airspeed_m_s=airspeed_m_s, altitude_m=altitude_m).sample(rng)
+
+
+@dataclass(frozen=True)
+class DrydenFilters:
+    """:class:`DrydenTurbulence` on one time grid, airspeed and altitude
+    (:meth:`DrydenTurbulence.prepare`): the intensities (N, 3) and either the constant
+    normalised times of the lfilter path or the (N-1, 16) coefficient rows of the recursion
+    (see ``_filters_loop``). A Monte Carlo study flies every sample on the same reference, so
+    its samples share these and differ in the draws only."""
+
+    model: DrydenTurbulence
+    n: int
+    sigmas: FloatArray
+    tau: tuple[float, float, float] | None
+    coeffs: FloatArray | None
+
+    def sample_components(self, rng: np.random.Generator) -> FloatArray:
+        """Turbulence (u, v, w) in wind axes [m/s], (N, 3), without the mean wind; draws 5
+        normals (initial state) then a (N-1, 5) block from ``rng``."""
+        if self.n == 0:
+            return np.zeros((0, 3))
+        z0 = rng.standard_normal(5)
+        innov = rng.standard_normal((self.n - 1, 5))
+        if self.coeffs is None:
+            assert self.tau is not None
+            unit = _filters_fast(self.tau, z0, innov)
+        else:
+            unit = _recursion(self.coeffs, np.asarray(z0, np.float64), innov)
+        return unit * self.sigmas
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """Wind velocity in the Earth frame [m/s], (N, 3): mean wind + rotated (u, v, w)."""
+        comps = self.sample_components(rng)
+        return comps @ self.model.wind_axes() + np.asarray(self.model.mean_wind, dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -505,4 +553,47 @@ class CompositeWind:
         total = np.zeros((_time_grid(t).size, 3))
         for part in self.parts:
             total += part.sample(t, rng, airspeed_m_s=airspeed_m_s, altitude_m=altitude_m)
+        return total
+
+    def prepare(
+        self, t: ArrayLike, *, airspeed_m_s: ArrayLike, altitude_m: ArrayLike
+    ) -> PreparedWind:
+        """The parts on the grid ``t`` for this airspeed and altitude, computed once: the
+        deterministic models (constant, steps, 1-cos gust) sampled, the Dryden filters made
+        (:meth:`DrydenTurbulence.prepare`); any other model is sampled at draw time.
+        :meth:`PreparedWind.sample` with a generator gives what ``sample`` gives with it."""
+        kw = {"airspeed_m_s": airspeed_m_s, "altitude_m": altitude_m}
+        parts: list[FloatArray | DrydenFilters | WindModel] = []
+        for part in self.parts:
+            if isinstance(part, DrydenTurbulence):
+                parts.append(part.prepare(t, **kw))
+            elif isinstance(part, ConstantWind | WindSteps | OneMinusCosineGust):
+                parts.append(part.sample(t, np.random.default_rng(0), **kw))  # draws nothing
+            else:
+                parts.append(part)
+        return PreparedWind(np.asarray(t), airspeed_m_s, altitude_m, tuple(parts))
+
+
+@dataclass(frozen=True)
+class PreparedWind:
+    """A :class:`CompositeWind` prepared on one grid (:meth:`CompositeWind.prepare`)."""
+
+    t: FloatArray
+    airspeed_m_s: ArrayLike
+    altitude_m: ArrayLike
+    parts: tuple[FloatArray | DrydenFilters | WindModel, ...]
+
+    def sample(self, rng: np.random.Generator) -> FloatArray:
+        """Wind velocity in the Earth frame [m/s], (N, 3): the parts summed in order, each
+        drawing from ``rng`` in turn (as :meth:`CompositeWind.sample`)."""
+        total = np.zeros((_time_grid(self.t).size, 3))
+        for part in self.parts:
+            if isinstance(part, np.ndarray):
+                total += part
+            elif isinstance(part, DrydenFilters):
+                total += part.sample(rng)
+            else:
+                total += part.sample(
+                    self.t, rng, airspeed_m_s=self.airspeed_m_s, altitude_m=self.altitude_m
+                )
         return total

@@ -28,8 +28,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..airframe.geometry import Airframe
 from ..disturbances import CompositeWind, DrydenTurbulence, SumProfile
+from ..disturbances.wind import PreparedWind
 from ..dynamics import indices as ix
+from ..dynamics.plant import Plant
 from ..sim.batch import RunSpec
 from .models import Scenario
 
@@ -106,9 +109,16 @@ WIND_MEMO_BYTES = 64 * 2**20
 
 class _Memo:
     """What every task of one scenario object shares, computed once: the reference (one
-    object, so that the loop samples it once per batch), its samples on the wind grid, and the
-    wind of each (case, sample) (the same realization for every controller: common random
-    numbers). Only a cache: the numbers are those of computing everything per task."""
+    object, so that the loop samples it once), its samples on the wind grid, the wind and the
+    plant of each (case, sample) (the same realization for every controller: common random
+    numbers), and per case the parts no draw changes (the resolved case, the nominal airframe,
+    the noise levels, the sensors, the estimator, the wind models prepared for the
+    reference's flight: every sample flies the same reference, so its Dryden filters are the
+    same and the samples differ in the draws only) and each controller's configuration on
+    that nominal airframe. Only a cache: the numbers are those of computing everything per
+    task. Tasks share these objects (all immutable), so that the packing of a batch, which
+    packs each distinct object once, packs them once (one mixer per nominal airframe, one
+    controller packing per configuration)."""
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario  # held: the memo is keyed by id(scenario)
@@ -117,6 +127,10 @@ class _Memo:
         self.ref_samples: Any = None
         self.wind: OrderedDict[tuple[int, int], NDArray[np.float64]] = OrderedDict()
         self.wind_bytes = 0
+        self.plants: OrderedDict[tuple[int, int], Plant] = OrderedDict()
+        self.cases: dict[int, _CaseParts] = {}
+        self.winds: dict[tuple[int, int], PreparedWind] = {}
+        self.controllers: dict[tuple[int, int], Any] = {}
 
     def keep_wind(self, key: tuple[int, int], wind: NDArray[np.float64]) -> None:
         with self.lock:
@@ -127,6 +141,70 @@ class _Memo:
             while self.wind_bytes > WIND_MEMO_BYTES and len(self.wind) > 1:
                 _, old = self.wind.popitem(last=False)
                 self.wind_bytes -= old.nbytes
+
+    def keep_plant(self, key: tuple[int, int], plant: Plant) -> Plant:
+        """The plant kept for ``key`` (the first one kept when two threads built it)."""
+        with self.lock:
+            kept = self.plants.setdefault(key, plant)
+            while len(self.plants) > PLANT_MEMO_RUNS:
+                self.plants.popitem(last=False)
+            return kept
+
+
+#: Plants of (case, sample) :func:`build_spec` keeps for the other controllers (like the wind).
+PLANT_MEMO_RUNS = 4096
+
+
+@dataclass(frozen=True)
+class _CaseParts:
+    """The parts of a case's runs that depend on the case only (see :class:`_Memo`)."""
+
+    case: Any  # ResolvedCase
+    nominal: Airframe
+    uncertainty: Any  # ParametricUncertainty | None
+    noise_std: NDArray[np.float64] | None
+    noise_bias: NDArray[np.float64] | None
+    sensors: Any  # SensorSuite | None
+    estimation: Any  # EstimatorConfig
+
+
+def _read_only(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    a = np.array(a, dtype=np.float64)
+    a.flags.writeable = False  # shared by every run of the case
+    return a
+
+
+def _case_parts(scenario: Scenario, memo: _Memo, index: int) -> _CaseParts:
+    parts = memo.cases.get(index)
+    if parts is not None:
+        return parts
+    case = scenario.case(index)
+    unc = case.disturbances.uncertainty
+    noise_std = noise_bias = None
+    if case.disturbances.noise is not None:
+        noise = case.disturbances.noise.build()
+        noise_std, noise_bias = _read_only(noise.std), _read_only(noise.bias)
+    parts = _CaseParts(
+        case=case,
+        nominal=case.airframe.build(extra=scenario.nominal.overrides),
+        uncertainty=None if unc is None else unc.build(),
+        noise_std=noise_std,
+        noise_bias=noise_bias,
+        sensors=None if case.sensors is None else case.sensors.build(),
+        estimation=case.estimation.build(),
+    )
+    with memo.lock:
+        return memo.cases.setdefault(index, parts)
+
+
+def _controller_config(scenario: Scenario, memo: _Memo, task: RunTask, nominal: Airframe) -> Any:
+    key = (task.case_index, task.controller_index)
+    cfg = memo.controllers.get(key)
+    if cfg is None:
+        cfg = scenario.controllers[task.controller_index].config(nominal)
+        with memo.lock:
+            cfg = memo.controllers.setdefault(key, cfg)
+    return cfg
 
 
 _MEMOS: OrderedDict[int, _Memo] = OrderedDict()
@@ -170,23 +248,27 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
     ``sensors`` and ``estimation`` (every controller of the case flies on the same estimate).
     """
     _check_task(scenario, task)
-    case = scenario.case(task.case_index)
-    ctrl = scenario.controllers[task.controller_index]
+    memo = _memo(scenario)
+    parts = _case_parts(scenario, memo, task.case_index)
+    case = parts.case
     sim = scenario.simulation
     dist_spec = case.disturbances
     unc_ss, wind_ss, noise_ss = np.random.SeedSequence(task.seed).spawn(3)
 
-    factors = None
-    unc = dist_spec.uncertainty
-    if unc is not None:
-        model = unc.build()
-        if unc.mode == "sampled":
-            factors = model.sample(np.random.default_rng(unc_ss))
-        else:
-            factors = model.fixed(unc.corner_z())
-    plant = case.plant.build(case.airframe.build(factors=factors))
-    nominal = case.airframe.build(extra=scenario.nominal.overrides)
-    memo = _memo(scenario)
+    plant = memo.plants.get((task.case_index, task.seed))
+    if plant is None:
+        factors = None
+        unc = dist_spec.uncertainty
+        if unc is not None:
+            model = parts.uncertainty
+            if unc.mode == "sampled":
+                factors = model.sample(np.random.default_rng(unc_ss))
+            else:
+                factors = model.fixed(unc.corner_z())
+        plant = memo.keep_plant(
+            (task.case_index, task.seed), case.plant.build(case.airframe.build(factors=factors))
+        )
+    nominal = parts.nominal
     if memo.reference is None:
         memo.reference = scenario.reference.build()
     reference = memo.reference
@@ -200,7 +282,7 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
             g = math.gcd(*steps)
             wind = memo.wind.get((task.case_index, task.seed))
             if wind is None:
-                wind = _sample_wind(scenario, memo, dist_spec.wind, g, wind_ss)
+                wind = _sample_wind(scenario, memo, task.case_index, dist_spec.wind, g, wind_ss)
                 memo.keep_wind((task.case_index, task.seed), wind)
             pick = np.arange(times.size) * (steps[task.controller_index] // g)
             dist[:, ix.D_WIND : ix.D_WIND + 3] = wind[pick]
@@ -210,11 +292,6 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         if dist_spec.torque:
             torque = SumProfile([f.build() for f in dist_spec.torque]).sample(times)
             dist[:, ix.D_TORQUE : ix.D_TORQUE + 3] = torque
-
-    noise_std = noise_bias = None
-    if dist_spec.noise is not None:
-        noise = dist_spec.noise.build()
-        noise_std, noise_bias = noise.std, noise.bias
 
     fault_time = math.inf
     fault_eff = None
@@ -228,14 +305,14 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         history = scenario.output.keeps_history(task.case, task.sample)
     return RunSpec(
         plant=plant,
-        controller=ctrl.config(nominal),
+        controller=_controller_config(scenario, memo, task, nominal),
         reference=reference,
         duration_s=sim.duration_s,
         dt_s=sim.dt_s,
         nominal=nominal,
         dist=dist,
-        noise_std=noise_std,
-        noise_bias=noise_bias,
+        noise_std=parts.noise_std,
+        noise_bias=parts.noise_bias,
         seed=int(noise_ss.generate_state(1, dtype=np.uint32)[0]),
         fault_time_s=fault_time,
         fault_effectiveness=fault_eff,
@@ -245,8 +322,8 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
         divergence_position_m=sim.divergence_position_m,
         compute_delay_s=case.latency.compute_s,
         actuator_delay_s=case.latency.actuator_s,
-        sensors=None if case.sensors is None else case.sensors.build(),
-        estimation=case.estimation.build(),
+        sensors=parts.sensors,
+        estimation=parts.estimation,
         steady_state_from_s=scenario.metrics.steady_state_from_s,
         settling_band=scenario.metrics.settling_band,
         label={"case": task.case, "controller": task.controller, "sample": str(task.sample)},
@@ -254,9 +331,26 @@ def build_spec(scenario: Scenario, task: RunTask, *, history: bool | None = None
 
 
 def _sample_wind(
-    scenario: Scenario, memo: _Memo, wind_spec: Any, g: int, wind_ss: np.random.SeedSequence
+    scenario: Scenario,
+    memo: _Memo,
+    case_index: int,
+    wind_spec: Any,
+    g: int,
+    wind_ss: np.random.SeedSequence,
 ) -> NDArray[np.float64]:
     """The wind of one (case, sample) on the grid of g simulation steps [m/s], (K, 3)."""
+    prepared = memo.winds.get((case_index, g))
+    if prepared is None:
+        prepared = _prepare_wind(scenario, memo, wind_spec, g)
+        with memo.lock:
+            prepared = memo.winds.setdefault((case_index, g), prepared)
+    wind: NDArray[np.float64] = prepared.sample(np.random.default_rng(wind_ss))
+    return wind
+
+
+def _prepare_wind(scenario: Scenario, memo: _Memo, wind_spec: Any, g: int) -> PreparedWind:
+    """A case's wind models on the grid of g simulation steps, prepared for the reference's
+    flight (what every sample shares: the deterministic parts and the Dryden filters)."""
     sim = scenario.simulation
     base_k = np.arange(math.ceil(sim.n_steps / g))
     base_t = np.round(base_k * g * sim.dt_s, 12)
@@ -272,13 +366,11 @@ def _sample_wind(
         mean = CompositeWind(steady).sample(
             base_t, np.random.default_rng(0), airspeed_m_s=1.0, altitude_m=1.0
         )
-    wind: NDArray[np.float64] = CompositeWind(parts).sample(
+    return CompositeWind(parts).prepare(
         base_t,
-        np.random.default_rng(wind_ss),
         airspeed_m_s=np.linalg.norm(samples.vel - mean, axis=1),
         altitude_m=samples.pos[:, 2],
     )
-    return wind
 
 
 def stepper_for(scenario: Scenario, controller: str, case: int | str = 0) -> ControllerStepper:

@@ -18,6 +18,8 @@ import os
 import sys
 import threading
 import warnings
+import weakref
+from collections import OrderedDict
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
@@ -175,9 +177,56 @@ def _pack_sensing(
         lim[C.L_NEED] = int(lim[C.L_NEED]) | C.NEED_SPF
 
 
+class _PerObject:
+    """Values derived from immutable objects (plants, references), kept across calls while
+    the object lives: the batches of a study share them (a sample's plant flies under every
+    controller, every run flies the same reference). Keyed by the object's identity and a
+    weak reference to it (an identity reused by a new object is not a hit); at most ``size``
+    values, the oldest dropped first. Only a cache: a value is what ``make`` computes."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.lock = threading.Lock()
+        self.values: OrderedDict[tuple[Any, ...], tuple[weakref.ref[Any], Any]] = OrderedDict()
+
+    def get(self, obj: Any, extra: tuple[Any, ...], make: Callable[[], Any]) -> Any:
+        key = (id(obj), *extra)
+        with self.lock:
+            hit = self.values.get(key)
+        if hit is not None and hit[0]() is obj:
+            return hit[1]
+        value = make()
+        with self.lock:
+            self.values[key] = (weakref.ref(obj), value)
+            while len(self.values) > self.size:
+                self.values.popitem(last=False)
+        return value
+
+
+#: The reference sampled at every simulation step, per (reference, step count, dt) (the
+#: biggest item: 8 bytes x 24 columns per step), and each plant's packed arrays.
+_REFERENCE_SAMPLES = _PerObject(4)
+_PACKED_PLANTS = _PerObject(4096)
+
+
 def _sampled_reference(spec: RunSpec) -> NDArray[np.float64]:
-    t = np.arange(spec.n_steps + 1) * spec.dt_s
-    return np.ascontiguousarray(spec.reference.sample(t).as_array())
+    def make() -> NDArray[np.float64]:
+        t = np.arange(spec.n_steps + 1) * spec.dt_s
+        a = np.ascontiguousarray(spec.reference.sample(t).as_array())
+        a.flags.writeable = False  # shared by the batches
+        return a
+
+    sampled: NDArray[np.float64] = _REFERENCE_SAMPLES.get(
+        spec.reference, (spec.n_steps, spec.dt_s), make
+    )
+    return sampled
+
+
+def _packed_plant(plant: Plant) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    packed: tuple[NDArray[np.float64], NDArray[np.float64]] = _PACKED_PLANTS.get(
+        plant, (), lambda: pack_plant(plant)
+    )
+    return packed
 
 
 def default_threads() -> int:
@@ -288,17 +337,14 @@ def simulate_runs(
     ep = np.zeros((nb, EL.NEP))
     seeds = np.zeros(nb, dtype=np.int64)
     lim = np.zeros((nb, C.NL))
-    plant_cache: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
     x0_cache: dict[tuple[int, int], NDArray[np.float64]] = {}
     mixer_rows: dict[tuple[int, int], list[int]] = {}
     sensing_cache: dict[tuple[Any, ...], tuple[NDArray[np.float64], ...]] = {}
-    ctrl_cache: dict[tuple[int, int, int, float], tuple[NDArray[np.float64], ...]] = {}
+    ctrl_cache: dict[tuple[int, int, float, float, float], tuple[NDArray[np.float64], ...]] = {}
     for b, s in enumerate(specs):
         a = s.plant.airframe
         n = a.n_rotors
-        if id(s.plant) not in plant_cache:
-            plant_cache[id(s.plant)] = pack_plant(s.plant)
-        p[b], rot[b, :n] = plant_cache[id(s.plant)]
+        p[b], rot[b, :n] = _packed_plant(s.plant)
         if s.fault_effectiveness is not None:
             eff = np.asarray(s.fault_effectiveness, float) * np.asarray(
                 s.plant.effectiveness or np.ones(n)
@@ -332,8 +378,10 @@ def simulate_runs(
         cascade_cfg = s.controller
         if isinstance(cascade_cfg, PluginControllerConfig):
             cascade_cfg = cascade_cfg.inner_config()
-        # keyed by the run's own (live) objects; a plug-in's inner configuration is made anew
-        ckey = (id(s.controller), id(nominal), id(s.plant), s.dt_s)
+        # keyed by the run's own (live) objects and what the packing reads of the plant (its
+        # gravity and motor lag); a plug-in's inner configuration is made anew
+        motor_tau = nominal_motor_tau(s.plant, nominal)
+        ckey = (id(s.controller), id(nominal), s.plant.gravity, motor_tau, s.dt_s)
         if ckey not in ctrl_cache:
             max_thrust = float(np.sum(healthy.theta[0]) * nominal.omega_max_rad_s**2)
             ctrl_cache[ckey] = pack_controller(
@@ -344,7 +392,7 @@ def simulate_runs(
                 s.plant.gravity,
                 max_thrust,
                 windows,
-                motor_tau_s=nominal_motor_tau(s.plant, nominal),
+                motor_tau_s=motor_tau,
             )
         gains[b], opts[b], alg[b] = ctrl_cache[ckey]
         mkey = (id(healthy), id(faulty))
