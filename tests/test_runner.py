@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -20,7 +21,7 @@ from mfcbench.cli import app
 from mfcbench.control.registry import installed_plugins
 from mfcbench.run import RunDir, RunError, run_scenario
 from mfcbench.run.executors import PROCESS_START_S, PY_SETUP_S, choose_executor
-from mfcbench.run.results import METRIC_COLUMNS, write_metrics_csv
+from mfcbench.run.results import METRIC_COLUMNS, write_json, write_metrics_csv
 from mfcbench.run.runner import ranked_rows, ranked_table
 from mfcbench.scenario import build_spec, load_scenario, plan_tasks
 
@@ -261,6 +262,28 @@ def test_airframes_command_lists_presets_and_shows_one() -> None:
     assert bad.returncode == 2 and bad.stderr.startswith("error: --show: unknown preset 'X5'")
 
 
+@pytest.mark.parametrize(
+    "part",
+    [
+        {"metrics": [0.1 + 0.2, -0.0, 1e-300, 12345678901234567.0, math.nan, math.inf, -1e22]},
+        {
+            "metrics": [1.0, -math.inf],
+            "failure": 'plug-in "se3" at t = 0.5 s: step raised \u00e9\n\t',
+        },
+        {"metrics": []},
+        {"metrics": [1, 2.5]},  # an int (a part read back): the json module's text
+        {"metrics": [1.5], "failure": None},
+        {"metrics": [1.5], "other": "x"},
+        {"metrics": "no list"},
+    ],
+)
+def test_a_part_is_written_as_the_json_module_writes_it(part: dict, tmp_path: Path) -> None:
+    """Parts skip the json module's slow indenting encoder: the very text it writes."""
+    write_json(tmp_path / "p.json", part)
+    expected = json.dumps(part, indent=2, sort_keys=True, allow_nan=True) + "\n"
+    assert (tmp_path / "p.json").read_text() == expected
+
+
 def test_metrics_rows_written_in_the_bytes_pandas_writes(serial_run: Path, tmp_path: Path) -> None:
     """``run`` writes metrics.csv with the csv module; the bytes are those of pandas' writer,
     special values and quoting included, and the printed ranking is ranked_table's."""
@@ -272,10 +295,18 @@ def test_metrics_rows_written_in_the_bytes_pandas_writes(serial_run: Path, tmp_p
         ("calm", "PID", 4, "x", "max", -1e-300),
         ("calm", "PID", 5, "x", "big", 12345678901234567.0),
         ("calm", "PID", 6, "x", "neg", -math.inf),
+        ("x", "ise", 7, "calm", "PID", 1.5),  # a (case, controller) equal to (channel, metric)
+        ("two\nlines", 'say "hi"', 8, "pos3d", "ise", 2.0),
+        ('a, "quoted" case', "SMC-MFC", 9, "pos3d", "ise", 1e-7),
     ]
     write_metrics_csv(tmp_path / "rows.csv", rows)
     write_metrics_csv(tmp_path / "frame.csv", pd.DataFrame(rows, columns=METRIC_COLUMNS))
     assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "frame.csv").read_bytes()
+    with open(tmp_path / "module.csv", "w", newline="") as fh:  # the csv module, row by row
+        out = csv.writer(fh, lineterminator="\n")
+        out.writerow(METRIC_COLUMNS)
+        out.writerows((*r[:5], "" if r[5] != r[5] else f"{r[5]:.17g}") for r in rows)
+    assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "module.csv").read_bytes()
     rd = RunDir(serial_run)
     m = rd.metrics
     frame_rows = list(m[METRIC_COLUMNS].itertuples(index=False, name=None))

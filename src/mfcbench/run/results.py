@@ -14,6 +14,7 @@ atomic on POSIX), so an interrupted run never leaves a half-written file.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -23,6 +24,7 @@ import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from json.encoder import encode_basestring_ascii
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
@@ -199,9 +201,42 @@ def atomic_write(path: Path, mode: str = "w", *, durable: bool = True) -> Iterat
 
 
 def write_json(path: Path, data: Any, *, durable: bool = True) -> None:
+    """``data`` as JSON (indent 2, sorted keys, NaN and infinities as JavaScript writes them),
+    atomically; a run's part goes through :func:`_part_text` (the same text, faster)."""
+    text = _part_text(data)
+    if text is None:
+        # dumps, then one write: json.dump writes the same text in thousands of small pieces
+        text = json.dumps(data, indent=2, sort_keys=True, allow_nan=True)
     with atomic_write(path, durable=durable) as fh:
-        json.dump(data, fh, indent=2, sort_keys=True, allow_nan=True)
-        fh.write("\n")
+        fh.write(text + "\n")
+
+
+def _json_float(v: float) -> str:
+    """A float as the json module writes it (allow_nan=True)."""
+    if v != v:
+        return "NaN"
+    if v == math.inf:
+        return "Infinity"
+    if v == -math.inf:
+        return "-Infinity"
+    return float.__repr__(v)
+
+
+def _part_text(data: Any) -> str | None:
+    """``json.dumps(data, indent=2, sort_keys=True, allow_nan=True)`` of a run's part
+    ({"metrics": [floats], "failure": str or absent}) without the json module's pure-Python
+    indenting encoder (about 8 times faster); None for anything else."""
+    if type(data) is not dict or not 1 <= len(data) <= 2 or type(data.get("metrics")) is not list:
+        return None
+    failure = data.get("failure")
+    if len(data) == 2 and type(failure) is not str:
+        return None
+    metrics = data["metrics"]
+    if not all(type(v) is float for v in metrics):
+        return None
+    values = "[\n    " + ",\n    ".join(map(_json_float, metrics)) + "\n  ]" if metrics else "[]"
+    head = "" if failure is None else f'  "failure": {encode_basestring_ascii(failure)},\n'
+    return f'{{\n{head}  "metrics": {values}\n}}'
 
 
 def write_history(
@@ -245,12 +280,44 @@ def write_metrics_csv(path: Path, table: pd.DataFrame | list[MetricRow]) -> None
             table.to_csv(fh, index=False, float_format="%.17g", lineterminator="\n")
         return
     with atomic_write(path) as fh:
-        out = csv.writer(fh, lineterminator="\n")
-        out.writerow(METRIC_COLUMNS)
-        out.writerows(
-            (case, ctrl, sample, channel, metric, "" if value != value else f"{value:.17g}")
-            for case, ctrl, sample, channel, metric, value in table
-        )
+        csv.writer(fh, lineterminator="\n").writerow(METRIC_COLUMNS)
+        fh.write(metrics_csv_lines(table))
+
+
+def write_metrics_lines(path: Path, lines: list[str]) -> None:
+    """metrics.csv from its lines (:func:`metrics_csv_lines` of its rows, in pieces): the
+    header, then the pieces in order; the same bytes as :func:`write_metrics_csv` of the
+    rows."""
+    with atomic_write(path) as fh:
+        csv.writer(fh, lineterminator="\n").writerow(METRIC_COLUMNS)
+        fh.writelines(lines)
+
+
+def _csv_fields(*fields: str) -> str:
+    """``fields`` as the csv module writes them in a row of more than one field (quoted
+    where needed), joined by commas, without the line end."""
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerow(fields)
+    return out.getvalue()[:-1]
+
+
+def metrics_csv_lines(rows: list[MetricRow]) -> str:
+    """The lines :func:`write_metrics_csv` writes for ``rows`` (after the header), the very
+    bytes of the csv module's writer: the text fields of each distinct (case, controller) and
+    (channel, metric) pair go through it once, the value as %.17g (NaN as an empty field)."""
+    heads: dict[tuple[str, str], str] = {}
+    tails: dict[tuple[str, str], str] = {}
+    lines = []
+    for case, ctrl, sample, channel, metric, value in rows:
+        head = heads.get((case, ctrl))
+        if head is None:
+            head = heads[case, ctrl] = _csv_fields(case, ctrl) + ","
+        tail = tails.get((channel, metric))
+        if tail is None:
+            tail = tails[channel, metric] = "," + _csv_fields(channel, metric)
+        v = "" if value != value else f"{value:.17g}"
+        lines.append(f"{head}{sample}{tail},{v}\n")
+    return "".join(lines)
 
 
 @dataclass

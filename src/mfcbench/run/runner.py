@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .. import __version__
 from ..metrics import M_DIVERGED, M_DIVERGED_AT, NM, tidy_rows
@@ -47,10 +48,11 @@ from .results import (
     check_manifest,
     check_part,
     history_ok,
+    metrics_csv_lines,
     read_json_file,
     write_history,
     write_json,
-    write_metrics_csv,
+    write_metrics_lines,
 )
 
 if TYPE_CHECKING:
@@ -462,6 +464,25 @@ def _prepare(
     return _valid_parts(out_dir, tasks, scenario)
 
 
+class _Tidy(NamedTuple):
+    """A run's part (as written or read), its metric vector (None: damaged) and its rows of
+    metrics.csv, as tuples and as the file's lines."""
+
+    part: Any
+    metrics: NDArray[np.float64] | None
+    rows: list[tuple[str, str, int, str, str, float]]
+    lines: str
+
+
+def _tidy(t: Any, part: Any) -> _Tidy:
+    values = check_part(part, NM)
+    if values is None:
+        return _Tidy(part, None, [], "")
+    m = np.array(values)
+    rows = [(t.case, t.controller, t.sample, ch, name, v) for ch, name, v in tidy_rows(m)]
+    return _Tidy(part, m, rows, metrics_csv_lines(rows))
+
+
 #: Most runs in one batch (bounds a batch's memory and the work lost to a killed worker).
 MAX_BATCH_RUNS = 32
 
@@ -521,7 +542,8 @@ def _simulate_and_assemble(
     if todo and (executor == "process" or (executor == "dask" and address is None)):
         _compile_here(scenario, todo[0])
 
-    fresh: dict[str, dict[str, Any]] = {}  # the parts this call wrote, as written
+    fresh: dict[str, _Tidy] = {}  # the parts this call wrote, as written, and their rows
+    by_id = {t.run_id: t for t in todo}
 
     def on_result(outp: BatchOutput) -> None:
         nonlocal simulate_s, finished
@@ -531,9 +553,10 @@ def _simulate_and_assemble(
             outp.run_ids, outp.metrics, outp.histories, failures, strict=True
         ):
             part: dict[str, Any] = {"metrics": m}
-            fresh[run_id] = part
             if why is not None:
                 part["failure"] = why
+            # the rows and lines of metrics.csv now, while the other batches fly
+            fresh[run_id] = _tidy(by_id[run_id], part)
             try:
                 if hist is not None:
                     n_rot = hist.shape[1] - len(history_columns(0))
@@ -566,18 +589,19 @@ def _simulate_and_assemble(
 
     # ---- assemble metrics.csv and the manifest --------------------------------------------------
     rows = []
+    lines = []
     runs = []
     for t in tasks:
         part_path = out_dir / "parts" / f"{t.run_id}.json"
         # parts of earlier calls (resume) are read back; this call's are still in memory
-        data = fresh[t.run_id] if t.run_id in fresh else read_json_file(part_path)
-        values = check_part(data, NM)
-        if values is None:
+        tidy = fresh[t.run_id] if t.run_id in fresh else _tidy(t, read_json_file(part_path))
+        if tidy.metrics is None:
             raise RunError(f"{part_path}: damaged while the run was going on (run --resume again)")
-        m = np.array(values)
+        m = tidy.metrics
+        data = tidy.part
         failure = data.get("failure") if isinstance(data, dict) else None
-        for channel, metric, value in tidy_rows(m):
-            rows.append((t.case, t.controller, t.sample, channel, metric, value))
+        rows += tidy.rows
+        lines.append(tidy.lines)
         runs.append(
             {
                 "run_id": t.run_id,
@@ -628,7 +652,7 @@ def _simulate_and_assemble(
         },
     }
     try:
-        write_metrics_csv(out_dir / "metrics.csv", rows)
+        write_metrics_lines(out_dir / "metrics.csv", lines)
         write_json(out_dir / "manifest.json", manifest)
     except OSError as exc:
         raise RunError(f"{out_dir}: cannot write results ({exc.strerror or exc})") from None
