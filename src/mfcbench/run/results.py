@@ -315,7 +315,7 @@ def metrics_csv_lines(rows: list[MetricRow]) -> str:
         tail = tails.get((channel, metric))
         if tail is None:
             tail = tails[channel, metric] = "," + _csv_fields(channel, metric)
-        v = "" if value != value else f"{value:.17g}"
+        v = "" if value != value else "%.17g" % value  # noqa: UP031 - faster than format
         lines.append(f"{head}{sample}{tail},{v}\n")
     return "".join(lines)
 

@@ -196,8 +196,12 @@ class _PerObject:
         if hit is not None and hit[0]() is obj:
             return hit[1]
         value = make()
+        try:
+            ref = weakref.ref(obj)
+        except TypeError:  # an object without weak references: not kept
+            return value
         with self.lock:
-            self.values[key] = (weakref.ref(obj), value)
+            self.values[key] = (ref, value)
             while len(self.values) > self.size:
                 self.values.popitem(last=False)
         return value
