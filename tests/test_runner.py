@@ -120,9 +120,10 @@ def test_auto_executor_runs_threads_for_a_small_study(serial_run: Path, tmp_path
     assert (out / "metrics.csv").read_bytes() == (serial_run / "metrics.csv").read_bytes()
     assert choose_executor(16, 1, 16 * 20_000) == "serial"
     assert choose_executor(1, 2, 20_000) == "serial"
-    # the Monte Carlo study (600 runs of 20 s at 1 kHz): threads; 10,000 runs of 1 s: processes
+    # the Monte Carlo study (600 runs of 20 s at 1 kHz): threads; 10,000 runs of 0.1 s: processes
     assert choose_executor(600, 2, 600 * 20_000) == "threads"
-    assert choose_executor(10_000, 2, 10_000 * 1_000) == "process"
+    assert choose_executor(10_000, 2, 10_000 * 100) == "process"
+    assert choose_executor(10_000, 2, 10_000 * 1_000) == "threads"  # of 1 s: the kernel's work
     # the edge on 2 workers, Python-bound runs: P > S + P / 2 from P = 2 S on
     edge = 2 * PROCESS_START_S / PY_SETUP_S
     assert choose_executor(math.floor(edge) - 1, 2) == "threads"

@@ -398,7 +398,10 @@ class DrydenTurbulence:
     multiplied by sigma_k. The state keeps its stationary covariance whatever tau_k, so each
     sample has variance sigma_k^2 even when V and h vary; step k -> k+1 uses sample k's V, h
     and dt_k. Constant tau (scalar V, h, uniform grid) runs vectorised through scipy lfilter,
-    otherwise a per-sample recursion (~7 us/sample); both give the same result.
+    otherwise a compiled per-sample recursion; both give the same result. Everything but the
+    draws depends on the grid, V and h only: ``prepare`` computes it once (the filters of a
+    Monte Carlo study's samples, which all fly the same reference), and ``sample`` is
+    ``prepare(...).sample(rng)``.
     The initial state is drawn from the stationary distribution (no start-up transient).
 
     Axes: u along the horizontal mean-wind direction (X_E when it is zero), v horizontal and

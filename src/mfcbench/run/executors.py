@@ -40,8 +40,9 @@ if TYPE_CHECKING:  # imported where used: the in-process executors need no multi
 ExecutorName = Literal["auto", "serial", "threads", "process", "dask"]
 EXECUTORS: tuple[str, ...] = ("auto", "serial", "threads", "process", "dask")
 #: The figures auto weighs (measured on this project's 2-core machine, Monte Carlo study):
-#: Python-side work per run that holds the GIL (its spec, packing, result files) [s],
-PY_SETUP_S = 0.005
+#: Python-side work per run that holds the GIL (its spec, packing, result files) [s]: the
+#: study's CPU outside the compiled loop grows by 1.0 ms per run from 20 to 100 samples,
+PY_SETUP_S = 0.001
 #: closed-loop kernel speed per core [simulation steps / s],
 KERNEL_STEPS_PER_S = 800_000.0
 #: start of one worker process (interpreter, imports, kernels loaded from the cache) [s].
@@ -173,7 +174,7 @@ def choose_executor(n_runs: int, workers: int | None = None, n_steps: int = 0) -
     GIL), processes PROCESS_START_S x W / 2 + (K + P) / W (everything in parallel, after the
     workers started two at a time). ``process`` only when it is the faster, i.e. for very many
     short runs: on 2 cores the 600 runs of 20 s of the Monte Carlo study stay on threads
-    (7.5 s against 11.5 s), 10,000 runs of 1 s go to processes. Dask is never chosen
+    (7.5 s against 10.3 s), 10,000 runs of 0.1 s go to processes. Dask is never chosen
     automatically (``--executor dask``)."""
     w = workers or os.cpu_count() or 1
     if w <= 1 or n_runs <= 1:
