@@ -318,3 +318,37 @@ def test_metrics_rows_written_in_the_bytes_pandas_writes(serial_run: Path, tmp_p
     )
     assert [r.ise for r in mine] == pytest.approx(theirs["ise"].tolist(), rel=1e-14)
     assert [r.diverged for r in mine] == theirs["diverged"].tolist()
+
+
+def test_run_gives_the_same_results_on_either_closed_loop(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`mfcbench run` with every batch forced to the staged loop and to the vectorised one
+    (MFCBENCH_LAYOUT): the same metrics.csv bytes and histories, on runs the vectorised loop
+    takes (MC without the sensor noise, shorter); a bad value exits 2 with one line."""
+    text = MC.read_text().replace("  noise: {", "  x-noise: {")
+    text = text.replace("duration_s: 3.0", "duration_s: 1.0").replace("samples: 8", "samples: 3")
+    path = tmp_path / "quiet.yaml"
+    path.write_text(text)
+    from mfcbench.sim.vector_loop import vector_support
+
+    scenario = load_scenario(path)
+    assert all(vector_support(build_spec(scenario, t)) is None for t in plan_tasks(scenario))
+    outs = {}
+    for layout in ("staged", "vector"):
+        monkeypatch.setenv("MFCBENCH_LAYOUT", layout)
+        outs[layout] = tmp_path / layout
+        res = in_process("run", str(path), "--out", str(outs[layout]), "--executor", "serial")
+        assert res.returncode == 0, res.stderr
+    a, b = outs["staged"], outs["vector"]
+    assert (a / "metrics.csv").read_bytes() == (b / "metrics.csv").read_bytes()
+    hists = sorted((a / "histories").glob("*.npz"))
+    assert hists
+    for hist in hists:
+        mine, theirs = np.load(b / "histories" / hist.name), np.load(hist)
+        assert all(np.array_equal(mine[k], theirs[k]) for k in theirs.files), hist.name
+    monkeypatch.setenv("MFCBENCH_LAYOUT", "fast")
+    res = in_process("run", str(path), "--out", str(tmp_path / "bad"), "--executor", "serial")
+    assert res.returncode == 2
+    assert "MFCBENCH_LAYOUT='fast'" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "bad").exists()

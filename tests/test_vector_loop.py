@@ -6,6 +6,7 @@ loop."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
@@ -21,8 +22,10 @@ from mfcbench.sensors.config import (
     POSITION_PRESETS,
     SensorSuite,
 )
+from mfcbench.sim import batch as sb
 from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
-from mfcbench.sim.vector_loop import simulate_runs_vector, vector_support
+from mfcbench.sim.layout import route_runs
+from mfcbench.sim.vector_loop import simulate_runs_vector, vector_loop, vector_support
 
 from .control_helpers import controller
 
@@ -93,14 +96,24 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
     batch = [specs[i % len(specs)] for i in range(20)]
     for lane in (0, 15, 16, 19):
         batch[lane] = specs[3]
-    res = simulate_runs_vector(batch, fallback=False, threads=1)  # one chunk: blocks 16 + 4
+    res = simulate_runs_vector(batch, fallback=False, threads=1)  # one chunk: 5 blocks of 4
     for lane in (0, 15, 16, 19):
         assert _same(res[lane], staged[3]), lane
     assert _same(res[1], staged[1])
-    # chunks of runs on two threads (other blocks, other lanes)
-    res = simulate_runs_vector(batch, fallback=False, threads=2)
+    # chunks of whole blocks on two and three threads (other chunks, other lanes)
+    for threads in (2, 3):
+        res = simulate_runs_vector(batch, fallback=False, threads=threads)
+        for lane in (0, 15, 16, 19):
+            assert _same(res[lane], staged[3]), (threads, lane)
+    # blocks of 16 lanes, the second part-filled (the kernel called on the packed batch)
+    packed: list[tuple[object, ...]] = []
+    simulate_runs(batch, threads=1, loop=lambda *a: packed.append(a))
+    vector_loop(*packed[0], threads=1, block=16)
+    metrics, hist = packed[0][23], packed[0][24]
     for lane in (0, 15, 16, 19):
-        assert _same(res[lane], staged[3]), lane
+        assert np.array_equal(metrics[lane], staged[3].metrics, equal_nan=True), lane
+        rows, cols = staged[3].history.shape
+        assert np.array_equal(hist[lane, :rows, :cols], staged[3].history, equal_nan=True)
 
 
 def test_noisy_runs_draw_their_own_sequence_in_any_lane() -> None:
@@ -195,3 +208,62 @@ def test_unsupported_runs_are_refused_or_sent_to_the_staged_loop(
     mixed = simulate_runs_vector([_specs()[0], simplified])
     assert _same(mixed[0], staged[0])
     assert _same(mixed[1], simulate_runs([simplified])[0])
+
+
+def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
+    staged: list[RunResult],
+) -> None:
+    """A batch of runs the vectorised loop takes (X4 and X6, two durations) and runs it does
+    not (noise, a compute delay): ``auto`` groups the first by step count, dt and rotor count, the others go
+    to the staged loop; every layout and thread count gives the same numbers bit for bit."""
+    specs = _specs()
+    noisy = dataclasses.replace(specs[0], noise_std=np.full(12, 0.01), seed=3)
+    delayed = dataclasses.replace(specs[2], compute_delay_s=0.002)
+    x6 = dataclasses.replace(specs[1], plant=Plant(make_airframe("X6"), effects=Effects()))
+    short = dataclasses.replace(specs[4], duration_s=0.3)
+    mixed = [specs[0], noisy, x6, specs[1], short, delayed, specs[5], x6]
+    groups = route_runs(mixed, "auto")
+    assert sorted(i for idx, _ in groups for i in idx) == list(range(len(mixed)))
+    blocks = {tuple(idx): block for idx, block in groups}
+    assert blocks[(1, 5)] == 0  # the staged loop
+    assert blocks[(0, 3, 6)] > 0 and blocks[(2, 7)] > 0 and blocks[(4,)] > 0
+    assert route_runs(mixed, "staged") == [(list(range(len(mixed))), 0)]
+    ref = sb.simulate_runs(mixed, threads=1, layout="staged")
+    for layout in ("auto", "vector"):
+        for threads in (1, 2):
+            got = sb.simulate_runs(mixed, threads=threads, layout=layout)
+            for k, (a, b) in enumerate(zip(ref, got, strict=True)):
+                assert _same(a, b), (layout, threads, k)
+    assert _same(ref[0], staged[0]) and _same(ref[3], staged[1])
+    with pytest.raises(ValueError, match="layout must be one of"):
+        sb.simulate_runs(mixed, layout="fast")  # type: ignore[arg-type]
+
+
+def test_thread_chunks_hold_whole_blocks() -> None:
+    for nb, threads, block in ((20, 2, 4), (7, 3, 4), (100, 2, 16), (3, 2, 4), (9, 2, 1)):
+        chunks = sb._chunks(nb, threads, block)
+        assert chunks[0][0] == 0 and chunks[-1][1] == nb
+        assert all(a[1] == b[0] for a, b in itertools.pairwise(chunks))
+        assert all((i1 - i0) % block == 0 for i0, i1 in chunks[:-1])
+        assert len(chunks) > 1 or nb <= block
+
+
+def test_the_kernel_cache_key_is_the_same_in_every_process() -> None:
+    """numba's own key of a closure kernel pickled its compiled closure variables with an id
+    new in every process (each process compiled the kernel again); the key of
+    mfcbench._jit.cache_closure is the same in two processes and differs with the block size."""
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib; from mfcbench._jit import _function_token as t;"
+        "from mfcbench.sim.vector_loop import _kernel as k;"
+        "print(*(hashlib.sha256(t(k(4, vb).py_func)).hexdigest() for vb in (4, 16)))"
+    )
+    keys = [
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True
+        ).stdout.split()
+        for _ in range(2)
+    ]
+    assert keys[0] == keys[1] and keys[0][0] != keys[0][1]

@@ -7,6 +7,7 @@ debugging with pdb or print (tests compare both paths to 1e-12).
 
 from __future__ import annotations
 
+import hashlib
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -68,3 +69,59 @@ def inline_leaf(func: F) -> F:
     options: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
                                "_nrt": False}  # fmt: skip
     return numba.njit(**options)(func)
+
+
+def _stable_token(value: Any, depth: int = 0) -> bytes:
+    """Bytes that name a closure variable the same way in every process: a compiled function by
+    its module, name, bytecode and own closure (recursively), a number, string or tuple by its
+    repr, anything else by numba's pickle."""
+    if depth > 8:
+        raise ValueError("closure nesting too deep for a stable cache key")
+    py_func = getattr(value, "py_func", None)
+    if isinstance(value, numba.core.dispatcher.Dispatcher) and py_func is not None:
+        return _function_token(py_func, depth + 1)
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return f"{type(value).__name__}:{value!r}".encode()
+    if isinstance(value, tuple):
+        return b"(" + b",".join(_stable_token(v, depth + 1) for v in value) + b")"
+    from numba.core.serialize import dumps
+
+    return bytes(dumps(value))
+
+
+def _code_token(code: Any) -> bytes:
+    """Bytecode and constants, nested code objects (comprehensions) by their own token: a code
+    object's repr holds its address."""
+    consts = [_code_token(c) if hasattr(c, "co_code") else repr(c).encode() for c in code.co_consts]
+    return b"\1".join([code.co_code, *consts])
+
+
+def _function_token(func: Any, depth: int = 0) -> bytes:
+    parts = [f"{func.__module__}.{func.__qualname__}".encode(), _code_token(func.__code__)]
+    for cell in func.__closure__ or ():
+        parts.append(_stable_token(cell.cell_contents, depth))
+    return b"\0".join(parts)
+
+
+def cache_closure(dispatcher: F) -> F:
+    """Let numba's on-disk cache find a kernel made by a factory (a closure) in the next process.
+
+    numba keys a cached closure on the pickle of its closure variables, and a compiled function
+    among them (a stage or the RK4 block made for the same rotor count) pickles with an id drawn
+    anew in every process: each process missed the cache and compiled the kernel again (about
+    25 s of CPU per vectorised-loop kernel). This keys it on what the variables are instead
+    (:func:`_stable_token`: the closure's and every nested compiled function's bytecode and
+    constants, numbers by value), which also notices an edit of a nested function's body."""
+    from numba.core.caching import FunctionCache
+
+    class ClosureCache(FunctionCache):
+        def _index_key(self, sig: Any, codegen: Any) -> Any:
+            digest = hashlib.sha256(_function_token(self._py_func)).hexdigest()
+            return (sig, codegen.magic_tuple(), (digest,))
+
+    disp: Any = dispatcher
+    if isinstance(disp, numba.core.dispatcher.Dispatcher):
+        cache: Any = getattr(disp, "_cache", None)
+        if cache is not None and type(cache).__name__ != "NullCache":  # cache=True
+            setattr(disp, "_cache", ClosureCache(disp.py_func))  # noqa: B010
+    return dispatcher

@@ -37,6 +37,8 @@ import numpy as np
 if TYPE_CHECKING:  # imported where used: the in-process executors need no multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
+from ..sim.layout import LAYOUTS, Layout
+
 ExecutorName = Literal["auto", "serial", "threads", "process", "dask"]
 EXECUTORS: tuple[str, ...] = ("auto", "serial", "threads", "process", "dask")
 #: The figures auto weighs (measured on this project's 2-core machine, Monte Carlo study):
@@ -51,12 +53,15 @@ MAX_POOL_RESTARTS = 3
 #: How long to wait for a Dask scheduler given by --address [s].
 CONNECT_TIMEOUT_S = float(os.environ.get("MFCBENCH_CONNECT_TIMEOUT_S", "5") or 5)
 _PR_SET_PDEATHSIG = 1
+#: The environment variable that forces the closed loop of every batch (:func:`batch_layout`).
+LAYOUT_ENV = "MFCBENCH_LAYOUT"
 
 __all__ = [
     "EXECUTORS",
     "BatchOutput",
     "ExecutorError",
     "ExecutorName",
+    "batch_layout",
     "choose_executor",
     "run_batches",
     "simulate_batch",
@@ -131,6 +136,17 @@ def _scenario(text: str, filename: str) -> Any:
     return found
 
 
+def batch_layout() -> Layout:
+    """The closed loop every batch flies (:func:`mfcbench.sim.batch.simulate_runs`' layout):
+    the environment variable MFCBENCH_LAYOUT, ``auto`` (unset or empty: the vectorised loop
+    where it pays off), ``vector`` or ``staged``. The results are the same bit for bit, so it
+    is a switch for measurements and checks; a worker process reads its own environment."""
+    value = os.environ.get(LAYOUT_ENV, "") or "auto"
+    if value not in LAYOUTS:
+        raise ValueError(f"{LAYOUT_ENV}={value!r}: must be one of {', '.join(LAYOUTS)}")
+    return value  # type: ignore[return-value]
+
+
 def simulate_batch(
     text: str, filename: str, batch_index: int, tasks: Sequence[Any], keep_history: Sequence[bool]
 ) -> BatchOutput:
@@ -144,7 +160,7 @@ def simulate_batch(
     scenario = _scenario(text, filename)
     specs = [build_spec(scenario, t) for t in tasks]
     # one thread per batch: the executor runs batches side by side (threads or processes)
-    results = simulate_runs(specs, threads=1)
+    results = simulate_runs(specs, threads=1, layout=batch_layout())
     # a result's history is a view of the batch's array: a few kept ones are copied so that
     # they do not hold all of it
     every = all(keep_history)

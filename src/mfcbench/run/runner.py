@@ -36,6 +36,7 @@ from .executors import (
     BatchOutput,
     ExecutorError,
     ExecutorName,
+    batch_layout,
     choose_executor,
     remember_scenario,
     run_batches,
@@ -267,6 +268,10 @@ def run_scenario(
     if seed is not None and seed < 0:
         raise RunError(f"--seed: must be >= 0 (got {seed})")
     check_budget(scenario, str(path), samples, allow_large=allow_large)  # before any allocation
+    try:
+        batch_layout()
+    except ValueError as exc:
+        raise RunError(str(exc)) from None
     _compile_plugins(path, scenario)
     text = sources[0][1]
     digest = sources_hash(sources)

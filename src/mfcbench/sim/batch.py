@@ -2,9 +2,11 @@
 
 A :class:`RunSpec` is one closed-loop simulation: plant, the nominal airframe the controller
 believes, the controller, the reference, and the disturbance arrays. :func:`simulate_runs`
-packs a list of them into one batch (rotor tables padded to the largest airframe), calls the
-staged loop :func:`mfcbench.sim.loop.run_batch` (numba, nogil) on chunks of runs from a pool
-of threads, and returns one :class:`RunResult` per spec.
+packs a list of them into batches (rotor tables padded to the largest airframe), calls a
+closed loop (numba, nogil) on chunks of runs from a pool of threads, and returns one
+:class:`RunResult` per spec. The loop is chosen per group of runs (:mod:`mfcbench.sim.layout`):
+the vectorised loop :mod:`mfcbench.sim.vector_loop` for the runs it takes, else the staged loop
+:func:`mfcbench.sim.loop.run_batch`; both give the same numbers bit for bit.
 
 Threads: every run is simulated from its own seed with its own scratch, whatever else is in its
 chunk, so the results are bit for bit the same for any thread count, chunking and batch
@@ -60,6 +62,7 @@ from ..references.base import REF_POS, REF_YAW, Reference
 from ..sensors import layout as SL
 from ..sensors.config import SensorSuite, pack_sensors, period_steps, ring_depth
 from . import contracts as C
+from .layout import LAYOUTS, Layout
 from .loop import run_batch
 
 __all__ = ["RunResult", "RunSpec", "default_threads", "history_columns", "simulate_runs"]
@@ -246,12 +249,20 @@ def simulate_runs(
     *,
     threads: int | None = None,
     loop: Callable[..., None] | None = None,
+    layout: Layout = "auto",
 ) -> list[RunResult]:
     """Simulate every run, one kernel call per chunk of runs; runs may differ in everything but
     the step count per history row (the history array is padded to the longest run).
 
-    loop: the kernel called with run_batch's arguments for each chunk (default the staged loop
-    :func:`mfcbench.sim.loop.run_batch`; :func:`mfcbench.sim.vector_loop.vector_loop` takes the
+    layout: which closed loop flies the runs (:mod:`mfcbench.sim.layout`), with the same
+    results bit for bit whatever the choice: ``"auto"`` the vectorised loop
+    (:mod:`mfcbench.sim.vector_loop`) for the runs it takes, in groups of one step count, dt
+    and rotor count, when the group is large enough to pay off, the staged loop
+    (:func:`mfcbench.sim.loop.run_batch`) for the others; ``"vector"`` the vectorised loop for
+    every run it takes, whatever the group's size; ``"staged"`` the staged loop for all.
+
+    loop: the kernel called with run_batch's arguments for each chunk instead (every run, as
+    ``layout="staged"`` packs them; :func:`mfcbench.sim.vector_loop.vector_loop` takes the
     same).
 
     threads: how many threads simulate the batch in this process (the compiled loop releases
@@ -261,8 +272,39 @@ def simulate_runs(
         threads = default_threads()
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ValueError(f"threads must be a whole number >= 1 or None (got {threads!r})")
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout must be one of {', '.join(LAYOUTS)} (got {layout!r})")
     if not specs:
         return []
+    if loop is not None or layout == "staged":
+        return _simulate(specs, threads, loop or run_batch, 1)
+    from .layout import route_runs  # the vectorised loop imports this module
+
+    out: list[RunResult | None] = [None] * len(specs)
+    for idx, block in route_runs(specs, layout):
+        group = [specs[i] for i in idx]
+        loop_b = run_batch if block == 0 else _vector(block)
+        done = _simulate(group, threads, loop_b, max(block, 1))
+        for i, r in zip(idx, done, strict=True):
+            out[i] = r
+    return [r for r in out if r is not None]
+
+
+def _vector(block: int) -> Callable[..., None]:
+    from .vector_loop import vector_loop
+
+    def loop(*args: Any) -> None:
+        # _call_loop shares whole blocks of runs among its threads: one thread per chunk here
+        vector_loop(*args, threads=1, block=block)
+
+    return loop
+
+
+def _simulate(
+    specs: Sequence[RunSpec], threads: int, loop: Callable[..., None], block: int
+) -> list[RunResult]:
+    """:func:`simulate_runs` of ``specs`` through ``loop``, called on chunks of whole blocks
+    of ``block`` runs (1: any chunk)."""
     nmax = max(s.plant.airframe.n_rotors for s in specs)
     nx = ix.NX_BODY + nmax
     nb = len(specs)
@@ -274,7 +316,7 @@ def simulate_runs(
         for group in dict.fromkeys(keys):
             idx = [i for i, k in enumerate(keys) if k == group]
             group_specs = [specs[i] for i in idx]
-            done = simulate_runs(group_specs, threads=threads, loop=loop)
+            done = _simulate(group_specs, threads, loop, block)
             for i, r in zip(idx, done, strict=True):
                 out[i] = r
         return [r for r in out if r is not None]
@@ -293,7 +335,7 @@ def simulate_runs(
         if failures:
             ok = [b for b in range(nb) if b not in failures]
             flown_specs = [specs[b] for b in ok]
-            done = simulate_runs(flown_specs, threads=threads, loop=loop)
+            done = _simulate(flown_specs, threads, loop, block)
             flown = dict(zip(ok, done, strict=True))
             return [flown[b] if b in flown else _failed(specs[b], failures[b]) for b in range(nb)]
     windows = max(max(s.controller.window for s in specs), 3)
@@ -496,7 +538,7 @@ def simulate_runs(
     out_status = np.zeros(nb, dtype=np.int64)
     caught = _call_loop(
         threads,
-        loop or run_batch,
+        loop,
         (
             p,
             rot,
@@ -529,6 +571,7 @@ def simulate_runs(
             plug_nominal,
             out_status,
         ),
+        block,
     )
     reasons = _failure_reasons(specs, plugs, out_status, out_metrics, caught)
     # each result holds views of its own rows of the batch's arrays (disjoint runs, no copy:
@@ -546,22 +589,26 @@ def simulate_runs(
 _SHARED_ARGS = (13, 25)
 
 
-def _chunks(nb: int, threads: int) -> list[tuple[int, int]]:
+def _chunks(nb: int, threads: int, block: int = 1) -> list[tuple[int, int]]:
     """Contiguous chunks of runs [i0, i1): one for one thread, else about four per thread
-    (threads take the next chunk when done, which balances runs that stop early)."""
-    if threads <= 1 or nb <= 1:
+    (threads take the next chunk when done, which balances runs that stop early), each a whole
+    number of blocks of ``block`` runs but the last (the vectorised loop's blocks stay full)."""
+    if threads <= 1 or nb <= block:
         return [(0, nb)]
     size = max(1, -(-nb // (4 * threads)))
+    size = -(-size // block) * block
     return [(i, min(i + size, nb)) for i in range(0, nb, size)]
 
 
-def _call_loop(threads: int, loop: Callable[..., None], args: tuple[Any, ...]) -> list[str]:
-    """The staged loop over the batch, in chunks of runs on ``threads`` threads (a run's numbers
-    do not depend on its chunk: each run seeds its own generator state and resets its
-    scratch). Returns the messages of the exceptions raised inside plug-in steps, in run order
-    (numba reports them as unraisable, in the thread that ran the run)."""
+def _call_loop(
+    threads: int, loop: Callable[..., None], args: tuple[Any, ...], block: int = 1
+) -> list[str]:
+    """The loop over the batch, in chunks of whole blocks of runs on ``threads`` threads (a
+    run's numbers do not depend on its chunk: each run seeds its own generator state and
+    resets its scratch). Returns the messages of the exceptions raised inside plug-in steps, in
+    run order (numba reports them as unraisable, in the thread that ran the run)."""
     nb = int(args[0].shape[0])
-    chunks = _chunks(nb, threads)
+    chunks = _chunks(nb, threads, block)
     caught: list[list[str]] = [[] for _ in range(len(chunks) + 1)]  # per chunk, then others
     local = threading.local()
 

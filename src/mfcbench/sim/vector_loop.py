@@ -2,7 +2,8 @@
 of runs stepped in lock-step, with the plant's RK4 step computed for every run of a block at
 once (vehicles innermost, :func:`mfcbench.dynamics.batch.make_rk4_block`).
 
-Per block of ``vb`` runs (16, or 1 for a batch of one) and per simulation step k, in the staged
+Per block of ``vb`` runs (:func:`vector_loop`'s ``block``; simulate_runs chooses it,
+:mod:`mfcbench.sim.layout`) and per simulation step k, in the staged
 loop's order:
 
     each run: its events of the step (controller sample and its disturbance row, specific
@@ -30,8 +31,9 @@ Sensor and ideal-measurement noise is drawn from each lane's own generator state
 (mfcbench.sensors.rng), seeded with its run's seed: the staged loop's sequence. The sensor
 delay lines, the estimator buffers and the compute-delay queue have the batch's largest depths,
 as in the staged loop. Runs it does not take (refused by :func:`vector_support` with the
-reason; the library entry point :func:`simulate_runs_vector` sends them to the staged loop):
-controller plug-ins, the simplified model (eq. 19) and the direct-u plant shortcut.
+reason; the library entry point :func:`mfcbench.sim.batch.simulate_runs` sends them to the
+staged loop, and chooses the block size, :mod:`mfcbench.sim.layout`): controller plug-ins, the
+simplified model (eq. 19) and the direct-u plant shortcut.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from .._jit import cache_closure
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import built_in_command, cascade_init
 from ..control.plugin_config import PluginControllerConfig
@@ -593,7 +596,7 @@ _CACHE: dict[tuple[int, int], Any] = {}
 
 def _kernel(nr: int, vb: int) -> Any:
     if (nr, vb) not in _CACHE:
-        _CACHE[nr, vb] = _make(nr, vb)
+        _CACHE[nr, vb] = cache_closure(_make(nr, vb))
     return _CACHE[nr, vb]
 
 
@@ -661,25 +664,13 @@ def vector_support(spec: sb.RunSpec) -> str | None:
 def simulate_runs_vector(
     specs: Sequence[sb.RunSpec], *, fallback: bool = True, threads: int | None = None
 ) -> list[sb.RunResult]:
-    """:func:`mfcbench.sim.batch.simulate_runs` through the vectorised loop: the same results,
-    bit for bit (``threads`` as there: chunks of runs on threads of this process). Runs it does
-    not take (:func:`vector_support`) go to the staged loop when ``fallback``, else raise
-    ValueError naming the first such run and the reason."""
-    reasons = [vector_support(s) for s in specs]
-    bad = [i for i, r in enumerate(reasons) if r is not None]
-    if bad and not fallback:
-        i = bad[0]
-        raise ValueError(f"run {i} ({specs[i].controller.name!r}): {reasons[i]}")
-    out: list[sb.RunResult | None] = [None] * len(specs)
-    ok = [i for i, r in enumerate(reasons) if r is None]
-
-    def loop(*args: Any) -> None:
-        # simulate_runs shares chunks of runs among its threads: one thread per chunk here
-        vector_loop(*args, threads=1)
-
-    for idx, runner in ((ok, loop), (bad, None)):
-        if idx:
-            res = sb.simulate_runs([specs[i] for i in idx], threads=threads, loop=runner)
-            for i, r in zip(idx, res, strict=True):
-                out[i] = r
-    return [r for r in out if r is not None]
+    """:func:`mfcbench.sim.batch.simulate_runs` with ``layout="vector"``: every run the
+    vectorised loop takes flies in it, whatever the size of its group. Runs it does not take
+    (:func:`vector_support`) go to the staged loop when ``fallback``, else raise ValueError
+    naming the first such run and the reason."""
+    if not fallback:
+        for i, s in enumerate(specs):
+            reason = vector_support(s)
+            if reason is not None:
+                raise ValueError(f"run {i} ({s.controller.name!r}): {reason}")
+    return sb.simulate_runs(specs, threads=threads, layout="vector")

@@ -13,6 +13,7 @@ import warnings
 from typing import Any
 
 from .batch import RunSpec, simulate_runs
+from .vector_loop import vector_support
 
 __all__ = ["COMPILING_MESSAGE", "kernels_cached", "warm_up"]
 
@@ -36,10 +37,14 @@ def kernels_cached() -> bool:
 
 def warm_up(spec: RunSpec) -> None:
     """Compile (or load) every kernel a run of ``spec``'s kind calls, by flying it for twenty
-    controller periods: the kernel's argument types do not depend on the run's length."""
+    controller periods: the kernel's argument types do not depend on the run's length. Both
+    loops when the vectorised loop takes the run (simulate_runs routes a scenario's runs to
+    either, :mod:`mfcbench.sim.layout`)."""
     short = dataclasses.replace(
         spec, duration_s=min(spec.duration_s, 20 * spec.controller.dt_s), steady_state_from_s=None
     )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        simulate_runs([short])
+        simulate_runs([short], layout="staged")
+        if vector_support(short) is None:
+            simulate_runs([short], layout="vector")
