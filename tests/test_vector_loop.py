@@ -24,7 +24,7 @@ from mfcbench.sensors.config import (
 )
 from mfcbench.sim import batch as sb
 from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
-from mfcbench.sim.layout import route_runs
+from mfcbench.sim.layout import VECTOR_BLOCK, route_runs, vector_blocks
 from mfcbench.sim.vector_loop import simulate_runs_vector, vector_loop, vector_support
 
 from .control_helpers import controller
@@ -93,18 +93,21 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
     specs = _specs()
     one = simulate_runs_vector([specs[3]], fallback=False)[0]
     assert _same(one, staged[3])
-    batch = [specs[i % len(specs)] for i in range(20)]
-    for lane in (0, 15, 16, 19):
+    batch = [specs[i % len(specs)] for i in range(22)]
+    lanes = (0, 15, 16, 19, 21)
+    for lane in lanes:
         batch[lane] = specs[3]
-    res = simulate_runs_vector(batch, fallback=False, threads=1)  # one chunk: 5 blocks of 4
-    for lane in (0, 15, 16, 19):
+    # one chunk: 5 blocks of 4, then 2 blocks of one lane (vector_blocks)
+    res = simulate_runs_vector(batch, fallback=False, threads=1)
+    for lane in lanes:
         assert _same(res[lane], staged[3]), lane
     assert _same(res[1], staged[1])
     # chunks of whole blocks on two and three threads (other chunks, other lanes)
     for threads in (2, 3):
         res = simulate_runs_vector(batch, fallback=False, threads=threads)
-        for lane in (0, 15, 16, 19):
+        for lane in lanes:
             assert _same(res[lane], staged[3]), (threads, lane)
+    batch = batch[:20]
     # blocks of 16 lanes, the second part-filled (the kernel called on the packed batch)
     packed: list[tuple[object, ...]] = []
     simulate_runs(batch, threads=1, loop=lambda *a: packed.append(a))
@@ -214,19 +217,19 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
     staged: list[RunResult],
 ) -> None:
     """A batch of runs the vectorised loop takes (X4 and X6, two durations) and runs it does
-    not (noise, a compute delay): ``auto`` groups the first by step count, dt and rotor count, the others go
-    to the staged loop; every layout and thread count gives the same numbers bit for bit."""
+    not (noise, a compute delay): ``auto`` groups the first by step count, dt and rotor count
+    and splits them into whole blocks, the others go to the staged loop; every layout and
+    thread count gives the same numbers bit for bit."""
     specs = _specs()
     noisy = dataclasses.replace(specs[0], noise_std=np.full(12, 0.01), seed=3)
     delayed = dataclasses.replace(specs[2], compute_delay_s=0.002)
     x6 = dataclasses.replace(specs[1], plant=Plant(make_airframe("X6"), effects=Effects()))
     short = dataclasses.replace(specs[4], duration_s=0.3)
-    mixed = [specs[0], noisy, x6, specs[1], short, delayed, specs[5], x6]
+    mixed = [specs[0], noisy, x6, specs[1], short, delayed, specs[5], x6, specs[6], specs[2]]
     groups = route_runs(mixed, "auto")
     assert sorted(i for idx, _ in groups for i in idx) == list(range(len(mixed)))
     blocks = {tuple(idx): block for idx, block in groups}
-    assert blocks[(1, 5)] == 0  # the staged loop
-    assert blocks[(0, 3, 6)] > 0 and blocks[(2, 7)] > 0 and blocks[(4,)] > 0
+    assert blocks == {(0, 3, 6, 8): VECTOR_BLOCK, (9,): 1, (2, 7): 1, (4,): 1, (1, 5): 0}
     assert route_runs(mixed, "staged") == [(list(range(len(mixed))), 0)]
     ref = sb.simulate_runs(mixed, threads=1, layout="staged")
     for layout in ("auto", "vector"):
@@ -237,6 +240,14 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
     assert _same(ref[0], staged[0]) and _same(ref[3], staged[1])
     with pytest.raises(ValueError, match="layout must be one of"):
         sb.simulate_runs(mixed, layout="fast")  # type: ignore[arg-type]
+
+
+def test_groups_split_into_whole_blocks() -> None:
+    for n in range(1, 40):
+        parts = vector_blocks(n)
+        assert sum(k for k, _ in parts) == n
+        assert all(k % block == 0 for k, block in parts)
+        assert sum(k // block for k, block in parts) <= n // VECTOR_BLOCK + VECTOR_BLOCK - 1
 
 
 def test_thread_chunks_hold_whole_blocks() -> None:

@@ -6,27 +6,30 @@ of speed only.
 
 The rule of ``layout="auto"``: the runs the vectorised loop takes
 (:func:`mfcbench.sim.vector_loop.vector_support`) are grouped by step count, dt and rotor
-count; a group of at least :data:`VECTOR_MIN_RUNS` runs goes to the vectorised loop in blocks of
-:data:`VECTOR_BLOCK` lanes, every other run to the staged loop. Measured with
+count; a group of at least :data:`VECTOR_MIN_RUNS` runs goes to the vectorised loop, its whole
+blocks of :data:`VECTOR_BLOCK` lanes first and the remaining runs in blocks of one lane
+(:func:`vector_blocks`), every other run to the staged loop. Measured with
 benchmarks/bench_layout.py (the six controllers of bench_study.py in turn, X4, full model, wind,
-1 kHz; ns of CPU per vehicle-step, one thread, best of 3 alternating rounds on the shared 2-core
-AVX-512 machine)::
+1 kHz, 30 s; ns of CPU per vehicle-step, one thread, best of 2 alternating rounds on the shared
+2-core AVX-512 machine; "split" is the rule)::
 
-    runs  staged  vb1  vb2  vb4  vb8  vb16
-       1     892  659  981  701  1203  1875
-       2     868  671  639  498   799  1044
-       3     879  661  741  408   593   776
-       4     837  660  618  363   497   695
-       8    1270  920  910  374   367   527
-      16     964  778  816  413   408   405
-      32    1159  790  702  426   405   528
+    runs  staged   vb1   vb2   vb4    vb8   vb16  split
+       1     762   603  5189  5203  10010  19955    624
+       2     841   787   755  3033   5298  10033    695
+       3     806   728   842  2049   3657   6906    591
+       4     758   576   563   358   1551   3859    349
+       6     750   625   585   390   1090   2718    439
+       8     824   615   584   369    366   1513    356
+      16     767   642   629   357    360    364    360
 
-The vectorised loop is the faster from one run on (one lane: its stages called on fixed-size
-lane arrays cost less than the staged loop's general path), and blocks of 4 lanes are the best
-or within noise of it at every group size from 2 runs (8 and 16 lanes only match them from 8
-and 16 runs, and waste their empty lanes below). One block size for every group: each (rotor
-count, block size) is a compiled kernel of its own (about 25 s of CPU, cached on disk), so one
-size keeps that to one kernel per rotor count; a block of 1 would gain 6 % on lone runs only.
+The vectorised loop is the faster from one run on (one lane: 20 % less than the staged loop,
+its stages called on fixed-size lane arrays), full blocks of 4 lanes halve the staged loop's
+time and match blocks of 8 and 16 (AVX-512 gains nothing over 4 lanes here), and a part-filled
+block is a trap: its empty lanes are integrated with no rotor command, their rotor speeds decay
+into subnormal numbers within seconds, and from then on every vector instruction of the block
+runs at the speed of a microcode assist (5 us per block step, against 1.4 us when full). Hence
+whole blocks of 4 and blocks of 1 for the rest: two compiled kernels per rotor count (each
+(rotor count, block size) is a kernel of its own, about 25 s of CPU to compile, cached on disk).
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from typing import TYPE_CHECKING, Literal
 if TYPE_CHECKING:
     from .batch import RunSpec
 
-__all__ = ["LAYOUTS", "VECTOR_BLOCK", "VECTOR_MIN_RUNS", "Layout", "route_runs", "vector_block"]
+__all__ = ["LAYOUTS", "VECTOR_BLOCK", "VECTOR_MIN_RUNS", "Layout", "route_runs", "vector_blocks"]
 
 Layout = Literal["auto", "vector", "staged"]
 #: The layouts :func:`mfcbench.sim.batch.simulate_runs` takes.
@@ -49,17 +52,20 @@ VECTOR_BLOCK = 4
 VECTOR_MIN_RUNS = 1
 
 
-def vector_block(n_runs: int) -> int:
-    """The block size for a group of ``n_runs`` runs: :data:`VECTOR_BLOCK` for any n (one size,
-    one compiled kernel per rotor count)."""
-    return VECTOR_BLOCK
+def vector_blocks(n_runs: int) -> list[tuple[int, int]]:
+    """How a group of ``n_runs`` runs is split for the vectorised loop: (runs, block size)
+    parts, the whole blocks of :data:`VECTOR_BLOCK` lanes first, the remaining runs in blocks
+    of one lane: a block is never part-filled (its empty lanes slow it down, above)."""
+    full = n_runs // VECTOR_BLOCK * VECTOR_BLOCK
+    return [(n, b) for n, b in ((full, VECTOR_BLOCK), (n_runs - full, 1)) if n > 0]
 
 
 def route_runs(specs: Sequence[RunSpec], layout: Layout) -> list[tuple[list[int], int]]:
     """Groups of run indices with the block size of the vectorised loop that flies them, 0 for
     the staged loop (one group of every run it flies, last). ``"staged"``: every run to the
     staged loop; ``"vector"``: every run the vectorised loop takes to it, whatever the group's
-    size; ``"auto"``: only groups of at least :data:`VECTOR_MIN_RUNS` runs."""
+    size; ``"auto"``: only groups of at least :data:`VECTOR_MIN_RUNS` runs. A group is split
+    into whole blocks (:func:`vector_blocks`)."""
     if layout == "staged":
         return [(list(range(len(specs))), 0)]
     from .vector_loop import vector_support  # it imports simulate_runs' module
@@ -74,7 +80,10 @@ def route_runs(specs: Sequence[RunSpec], layout: Layout) -> list[tuple[list[int]
     out: list[tuple[list[int], int]] = []
     for idx in groups.values():
         if layout == "vector" or len(idx) >= VECTOR_MIN_RUNS:
-            out.append((idx, vector_block(len(idx))))
+            start = 0
+            for n, block in vector_blocks(len(idx)):
+                out.append((idx[start : start + n], block))
+                start += n
         else:
             staged.extend(idx)
     if staged:

@@ -13,6 +13,7 @@ import warnings
 from typing import Any
 
 from .batch import RunSpec, simulate_runs
+from .layout import VECTOR_BLOCK
 from .vector_loop import vector_support
 
 __all__ = ["COMPILING_MESSAGE", "kernels_cached", "warm_up"]
@@ -47,4 +48,5 @@ def warm_up(spec: RunSpec) -> None:
         warnings.simplefilter("ignore")
         simulate_runs([short], layout="staged")
         if vector_support(short) is None:
-            simulate_runs([short], layout="vector")
+            # a whole block and a lone run: both of the vectorised loop's kernels
+            simulate_runs([short] * (VECTOR_BLOCK + 1), layout="vector")
