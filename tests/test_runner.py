@@ -325,8 +325,9 @@ def test_run_gives_the_same_results_on_either_closed_loop(
 ) -> None:
     """`mfcbench run` with every batch forced to the staged loop and to the vectorised one
     (MFCBENCH_LAYOUT): the same metrics.csv bytes and histories, on runs the vectorised loop
-    takes (MC without the sensor noise, shorter); a bad value exits 2 with one line."""
-    text = "".join(ln for ln in MC.read_text().splitlines(True) if not ln.startswith("  noise:"))
+    takes (MC, shorter: noisy ideal measurement, uncertainty, turbulence); a bad value exits 2
+    with one line."""
+    text = MC.read_text()
     text = text.replace("duration_s: 3.0", "duration_s: 1.0").replace("samples: 8", "samples: 3")
     path = tmp_path / "quiet.yaml"
     path.write_text(text)
