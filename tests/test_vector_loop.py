@@ -217,16 +217,16 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
     staged: list[RunResult],
 ) -> None:
     """A batch of runs the vectorised loop takes (X4 and X6, two durations, one with noise) and
-    runs it does not (the simplified model, a compute delay): ``auto`` groups the first by step
+    runs it does not (the simplified model, two controllers): ``auto`` groups the first by step
     count, dt and rotor count and splits them into whole blocks, the others go to the staged
     loop; every layout and thread count gives the same numbers bit for bit."""
     specs = _specs()
     noisy = dataclasses.replace(specs[0], noise_std=np.full(12, 0.01), seed=3)
     simplified = dataclasses.replace(specs[0], plant=Plant(PLANT.airframe, model="simplified"))
-    delayed = dataclasses.replace(specs[2], compute_delay_s=0.002)
+    simple2 = dataclasses.replace(specs[2], plant=simplified.plant)
     x6 = dataclasses.replace(specs[1], plant=Plant(make_airframe("X6"), effects=Effects()))
     short = dataclasses.replace(specs[4], duration_s=0.3)
-    mixed = [specs[0], simplified, x6, specs[1], short, delayed, specs[5], x6, specs[6], noisy]
+    mixed = [specs[0], simplified, x6, specs[1], short, simple2, specs[5], x6, specs[6], noisy]
     groups = route_runs(mixed, "auto")
     assert sorted(i for idx, _ in groups for i in idx) == list(range(len(mixed)))
     blocks = {tuple(idx): block for idx, block in groups}

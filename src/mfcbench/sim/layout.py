@@ -22,12 +22,14 @@ benchmarks/bench_layout.py (the six controllers of bench_study.py in turn, X4, f
        8     824   615   584   369    366   1513    356
       16     767   642   629   357    360    364    360
 
-The vectorised loop is the faster from one run on (one lane: 20 % less than the staged loop,
-its stages called on fixed-size lane arrays), full blocks of 4 lanes halve the staged loop's
-time and match blocks of 8 and 16 (AVX-512 gains nothing over 4 lanes here), and a part-filled
-block is a trap: its empty lanes are integrated with no rotor command, their rotor speeds decay
-into subnormal numbers within seconds, and from then on every vector instruction of the block
-runs at the speed of a microcode assist (5 us per block step, against 1.4 us when full). Hence
+The vectorised loop is the faster from one run on (one lane: about 20 % less CPU than the
+staged loop), full blocks of 4 lanes halve the staged loop's time and match blocks of 8 and 16
+(AVX-512 gains nothing over 4 lanes here), and a part-filled block is a trap on long runs: its
+empty lanes are integrated with no rotor command (their scratch rows never written), and after
+some seconds of flight the whole block costs about 5 us per step against 1.4 us when full (at
+2 s the penalty is small: the earlier 2 s measurement did not show it). The pattern is that of
+subnormal numbers in the decaying empty lanes (every vector instruction then takes a microcode
+assist); the same lanes fed an old rotor command (a block after a full one) stay fast. Hence
 whole blocks of 4 and blocks of 1 for the rest: two compiled kernels per rotor count (each
 (rotor count, block size) is a kernel of its own, about 25 s of CPU to compile, cached on disk).
 """
