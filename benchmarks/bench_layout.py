@@ -1,9 +1,9 @@
 """The measurement behind simulate_runs' choice of closed loop (mfcbench.sim.layout): CPU time
 per vehicle-step of the staged loop and of the vectorised loop with blocks of 1, 2, 4, 8 and
-16 lanes, and of the split simulate_runs makes (whole blocks of 4, the rest in blocks of 1),
-for groups of n runs (the six controllers of bench_study.py in turn, X4, full model, wind,
-1 kHz, 30 s by default: the empty lanes of a part-filled block slow it down only once their
-rotor speeds have decayed into subnormal numbers), one thread, the kernels alone on arrays
+16 lanes, and of the split simulate_runs makes (mfcbench.sim.layout.vector_blocks), for groups
+of n runs (the six controllers of bench_study.py in turn, X4, full model, wind, 1 kHz, 30 s by
+default: unparked, the empty lanes of a part-filled block slowed it down only once their rotor
+speeds had decayed into subnormal numbers), one thread, the kernels alone on arrays
 packed once, each variant in turn per round (A/B alternating: the machine is shared), best of
 the rounds.
 

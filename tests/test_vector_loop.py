@@ -97,7 +97,7 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
     lanes = (0, 15, 16, 19, 21)
     for lane in lanes:
         batch[lane] = specs[3]
-    # one chunk: 5 blocks of 4, then 2 blocks of one lane (vector_blocks)
+    # one chunk: 6 blocks of 4, the last part-filled (vector_blocks)
     res = simulate_runs_vector(batch, fallback=False, threads=1)
     for lane in lanes:
         assert _same(res[lane], staged[3]), lane
@@ -218,8 +218,8 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
 ) -> None:
     """A batch of runs the vectorised loop takes (X4 and X6, two durations, one with noise) and
     runs it does not (the simplified model, two controllers): ``auto`` groups the first by step
-    count, dt and rotor count and splits them into whole blocks, the others go to the staged
-    loop; every layout and thread count gives the same numbers bit for bit."""
+    count, dt and rotor count into blocks (one run: a block of one lane), the others go to the
+    staged loop; every layout and thread count gives the same numbers bit for bit."""
     specs = _specs()
     noisy = dataclasses.replace(specs[0], noise_std=np.full(12, 0.01), seed=3)
     simplified = dataclasses.replace(specs[0], plant=Plant(PLANT.airframe, model="simplified"))
@@ -230,7 +230,7 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
     groups = route_runs(mixed, "auto")
     assert sorted(i for idx, _ in groups for i in idx) == list(range(len(mixed)))
     blocks = {tuple(idx): block for idx, block in groups}
-    assert blocks == {(0, 3, 6, 8): VECTOR_BLOCK, (9,): 1, (2, 7): 1, (4,): 1, (1, 5): 0}
+    assert blocks == {(0, 3, 6, 8, 9): VECTOR_BLOCK, (2, 7): VECTOR_BLOCK, (4,): 1, (1, 5): 0}
     assert route_runs(mixed, "staged") == [(list(range(len(mixed))), 0)]
     ref = sb.simulate_runs(mixed, threads=1, layout="staged")
     for layout in ("auto", "vector"):
@@ -243,12 +243,12 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
         sb.simulate_runs(mixed, layout="fast")  # type: ignore[arg-type]
 
 
-def test_groups_split_into_whole_blocks() -> None:
-    for n in range(1, 40):
+def test_groups_go_to_blocks_with_at_most_one_part_filled() -> None:
+    assert vector_blocks(0) == [] and vector_blocks(1) == [(1, 1)]
+    for n in range(2, 40):
         parts = vector_blocks(n)
         assert sum(k for k, _ in parts) == n
-        assert all(k % block == 0 for k, block in parts)
-        assert sum(k // block for k, block in parts) <= n // VECTOR_BLOCK + VECTOR_BLOCK - 1
+        assert sum(-(-k // block) for k, block in parts) == -(-n // VECTOR_BLOCK)
 
 
 def test_thread_chunks_hold_whole_blocks() -> None:

@@ -45,8 +45,10 @@ EXECUTORS: tuple[str, ...] = ("auto", "serial", "threads", "process", "dask")
 #: Python-side work per run that holds the GIL (its spec, packing, result files) [s]: the
 #: study's CPU outside the compiled loop grows by 1.0 ms per run from 20 to 100 samples,
 PY_SETUP_S = 0.001
-#: closed-loop kernel speed per core [simulation steps / s],
-KERNEL_STEPS_PER_S = 800_000.0
+#: closed-loop kernel speed per core [simulation steps / s]: the vectorised loop's blocks of 4
+#: at 360-450 ns per vehicle-step with ideal sensing (benchmarks/bench_layout.py), about 0.9 us
+#: with IMU, motion capture and EKF; a middle figure,
+KERNEL_STEPS_PER_S = 1_500_000.0
 #: start of one worker process (interpreter, imports, kernels loaded from the cache) [s].
 PROCESS_START_S = 2.5
 MAX_POOL_RESTARTS = 3
@@ -190,7 +192,7 @@ def choose_executor(n_runs: int, workers: int | None = None, n_steps: int = 0) -
     GIL), processes PROCESS_START_S x W / 2 + (K + P) / W (everything in parallel, after the
     workers started two at a time). ``process`` only when it is the faster, i.e. for very many
     short runs: on 2 cores the 600 runs of 20 s of the Monte Carlo study stay on threads
-    (7.5 s against 10.3 s), 10,000 runs of 0.1 s go to processes. Dask is never chosen
+    (4.0 s against 6.8 s), 10,000 runs of 0.1 s go to processes. Dask is never chosen
     automatically (``--executor dask``)."""
     w = workers or os.cpu_count() or 1
     if w <= 1 or n_runs <= 1:

@@ -6,12 +6,14 @@ of speed only.
 
 The rule of ``layout="auto"``: the runs the vectorised loop takes
 (:func:`mfcbench.sim.vector_loop.vector_support`) are grouped by step count, dt and rotor
-count; a group of at least :data:`VECTOR_MIN_RUNS` runs goes to the vectorised loop, its whole
-blocks of :data:`VECTOR_BLOCK` lanes first and the remaining runs in blocks of one lane
-(:func:`vector_blocks`), every other run to the staged loop. Measured with
-benchmarks/bench_layout.py (the six controllers of bench_study.py in turn, X4, full model, wind,
-1 kHz, 30 s; ns of CPU per vehicle-step, one thread, best of 2 alternating rounds on the shared
-2-core AVX-512 machine; "split" is the rule)::
+count; a group of at least :data:`VECTOR_MIN_RUNS` runs goes to the vectorised loop in blocks
+of :data:`VECTOR_BLOCK` lanes, the last one part-filled when the group is not a multiple of it,
+a single run in a block of one lane (:func:`vector_blocks`); every other run goes to the staged
+loop. Measured with benchmarks/bench_layout.py (the six controllers of bench_study.py in turn,
+X4, full model, wind, 1 kHz, 30 s; ns of CPU per vehicle-step, one thread, best of 2
+alternating rounds on the shared 2-core AVX-512 machine; "split" was the earlier rule: whole
+blocks of 4 and the rest in blocks of one lane), before the vectorised loop parked its empty
+lanes::
 
     runs  staged   vb1   vb2   vb4    vb8   vb16  split
        1     762   603  5189  5203  10010  19955    624
@@ -22,15 +24,22 @@ benchmarks/bench_layout.py (the six controllers of bench_study.py in turn, X4, f
        8     824   615   584   369    366   1513    356
       16     767   642   629   357    360    364    360
 
+and after (lanes past the batch or diverged restart from their run's start state at every
+step; same benchmark, load 2)::
+
+    runs  staged   vb1   vb2   vb4    vb8   vb16  split
+       1     900   775  1216  1124   1595   2200    636
+       3     718   609   715   418    549    964    666
+       6     728   632   627   442    402    562    449
+
 The vectorised loop is the faster from one run on (one lane: about 20 % less CPU than the
 staged loop), full blocks of 4 lanes halve the staged loop's time and match blocks of 8 and 16
-(AVX-512 gains nothing over 4 lanes here), and a part-filled block is a trap on long runs: its
-empty lanes are integrated with no rotor command (their scratch rows never written), and after
-some seconds of flight the whole block costs about 5 us per step against 1.4 us when full (at
-2 s the penalty is small: the earlier 2 s measurement did not show it). The pattern is that of
-subnormal numbers in the decaying empty lanes (every vector instruction then takes a microcode
-assist); the same lanes fed an old rotor command (a block after a full one) stay fast. Hence
-whole blocks of 4 and blocks of 1 for the rest: two compiled kernels per rotor count (each
+(AVX-512 gains nothing over 4 lanes here). Before parking, a part-filled block was a trap on
+long runs: its empty lanes were integrated with no rotor command, and after some seconds of
+flight their decaying numbers became subnormal (every vector instruction on them then takes a
+microcode assist): the whole block cost about 5 us per step against 1.4 us when full. Parked,
+an empty lane costs only its share of the block's arithmetic, so a part-filled last block beats
+blocks of one lane (3 runs: 418 against 666 ns). Two compiled kernels per rotor count (each
 (rotor count, block size) is a kernel of its own, about 25 s of CPU to compile, cached on disk).
 """
 
@@ -56,10 +65,11 @@ VECTOR_MIN_RUNS = 1
 
 def vector_blocks(n_runs: int) -> list[tuple[int, int]]:
     """How a group of ``n_runs`` runs is split for the vectorised loop: (runs, block size)
-    parts, the whole blocks of :data:`VECTOR_BLOCK` lanes first, the remaining runs in blocks
-    of one lane: a block is never part-filled (its empty lanes slow it down, above)."""
-    full = n_runs // VECTOR_BLOCK * VECTOR_BLOCK
-    return [(n, b) for n, b in ((full, VECTOR_BLOCK), (n_runs - full, 1)) if n > 0]
+    parts: one run in a block of one lane, more in blocks of :data:`VECTOR_BLOCK` lanes, the
+    last part-filled (its empty lanes parked: above)."""
+    if n_runs <= 0:
+        return []
+    return [(n_runs, 1 if n_runs == 1 else VECTOR_BLOCK)]
 
 
 def route_runs(specs: Sequence[RunSpec], layout: Layout) -> list[tuple[list[int], int]]:

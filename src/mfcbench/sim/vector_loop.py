@@ -514,6 +514,18 @@ def _make(nr: int, vb: int) -> Any:
                             for j in range(vb):
                                 s[(s_xs + k) * vb + j] = s[(s_x + k) * vb + j]
                     rk4_block(s, dt)
+                # parked lanes (past the batch, or diverged) restart from their run's start
+                # state and hold command at every step: left alone they fall without command,
+                # their numbers decay into subnormals, and those slow every lane of the block
+                # several times over (lanes are independent: the others' numbers are the same)
+                for j in range(vb):
+                    if lf[j, LF_ACTIVE] < 0.5:
+                        bp = min(j0 + j, nb - 1)
+                        for k in range(nx):
+                            s[(s_x + k) * vb + j] = x0[bp, k]
+                            s[(s_xs + k) * vb + j] = x0[bp, k]
+                        for i in range(nr):
+                            s[(s_c + i) * vb + j] = omega_hold[j, i]
                 t1 = (step + 1) * dt
                 alive = 0
                 for j in range(nj):
