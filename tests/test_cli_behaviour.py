@@ -178,22 +178,35 @@ def test_progress_says_compiling_until_the_first_batch(
     """No kernel in numba's cache: the first phase is named, and it says that it happens once."""
     import mfcbench.sim.warmup as warmup
 
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
+    monkeypatch.setattr(warmup, "kernels_cached", lambda spec=None: False)
     code, _, err = cli("run", MC, "--out", tmp_path / "r", "--samples", "1", "--executor", "serial")
     assert code == 0
     assert "compiling kernels (first run on this machine, cached afterwards)" in err
 
 
 def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The hint follows numba's index of the loop kernel: present after a run, absent when the
-    cache folder is elsewhere and empty."""
+    """The hint follows numba's indexes of the loop kernels: present after a run, absent when the
+    staged loop's, or the vectorised loop's kernel of a block of one lane, is not in the index
+    (its index elsewhere and empty)."""
+    from mfcbench.scenario import build_spec, load_scenario, plan_tasks
+    from mfcbench.sim.layout import VECTOR_BLOCK
     from mfcbench.sim.loop import fly_run
-    from mfcbench.sim.warmup import kernels_cached
+    from mfcbench.sim.vector_loop import _kernel
+    from mfcbench.sim.warmup import kernels_cached, warm_up
 
-    assert cli("run", MC, "--out", tmp_path / "r", "--samples", "1")[0] == 0
-    assert kernels_cached()
-    monkeypatch.setattr(fly_run._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
-    assert not kernels_cached()
+    scenario = load_scenario(MC)
+    spec = build_spec(scenario, plan_tasks(scenario)[0])
+    warm_up(spec)
+    assert kernels_cached(spec)
+    with monkeypatch.context() as m:
+        m.setattr(fly_run._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
+        assert not kernels_cached(spec)
+    assert kernels_cached(spec)
+    n = spec.plant.airframe.n_rotors
+    cache_file = _kernel(n, 1)._cache._cache_file
+    assert cache_file is not _kernel(n, VECTOR_BLOCK)._cache._cache_file
+    monkeypatch.setattr(cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    assert not kernels_cached(spec)
 
 
 def test_module_entry_point_runs() -> None:

@@ -103,6 +103,11 @@ def _function_token(func: Any, depth: int = 0) -> bytes:
     return b"\0".join(parts)
 
 
+def closure_digest(py_func: Any) -> tuple[str]:
+    """The part of a :func:`cache_closure` kernel's cache key that names the closure."""
+    return (hashlib.sha256(_function_token(py_func)).hexdigest(),)
+
+
 def cache_closure(dispatcher: F) -> F:
     """Let numba's on-disk cache find a kernel made by a factory (a closure) in the next process.
 
@@ -116,8 +121,7 @@ def cache_closure(dispatcher: F) -> F:
 
     class ClosureCache(FunctionCache):
         def _index_key(self, sig: Any, codegen: Any) -> Any:
-            digest = hashlib.sha256(_function_token(self._py_func)).hexdigest()
-            return (sig, codegen.magic_tuple(), (digest,))
+            return (sig, codegen.magic_tuple(), closure_digest(self._py_func))
 
     disp: Any = dispatcher
     if isinstance(disp, numba.core.dispatcher.Dispatcher):

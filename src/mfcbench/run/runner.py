@@ -166,8 +166,9 @@ def _compile_here(scenario: Any, task: Any) -> None:
     from ..scenario import build_spec
     from ..sim.warmup import kernels_cached, warm_up
 
-    if not kernels_cached():
-        warm_up(build_spec(scenario, task))
+    spec = build_spec(scenario, task)
+    if not kernels_cached(spec):
+        warm_up(spec)
 
 
 def _controller_info(c: Any) -> dict[str, Any]:

@@ -12,6 +12,7 @@ import dataclasses
 import warnings
 from typing import Any
 
+from .._jit import closure_digest
 from .batch import RunSpec, simulate_runs
 from .layout import VECTOR_BLOCK
 from .vector_loop import vector_support
@@ -22,16 +23,34 @@ __all__ = ["COMPILING_MESSAGE", "kernels_cached", "warm_up"]
 COMPILING_MESSAGE = "compiling kernels (first run on this machine, cached afterwards)"
 
 
-def kernels_cached() -> bool:
-    """True when numba's cache holds the closed-loop kernel for its current source (then the
-    first call loads it, in about a second, instead of compiling). The cache does not notice
-    edits in the kernel's callees (``make clean-cache``), so this is a hint for messages and
-    for the decision to warm up, never a guarantee."""
-    from .loop import fly_run
+def _indexed(dispatcher: Any, closure: bool = False) -> bool:
+    """True when numba's cache index of ``dispatcher`` has an entry (a closure kernel: an entry
+    of this very closure, :func:`mfcbench._jit.closure_digest`)."""
+    index = dispatcher._cache._cache_file._load_index()
+    if not closure:
+        return bool(index)
+    digest = closure_digest(dispatcher.py_func)
+    return any(key[2] == digest for key in index)
 
-    dispatcher: Any = fly_run
+
+def kernels_cached(spec: RunSpec | None = None) -> bool:
+    """True when numba's cache holds the closed-loop kernels for their current source (then the
+    first call loads them, in about a second, instead of compiling): the staged loop's and,
+    when the vectorised loop takes ``spec`` (None: an X4 run with ideal sensing), that loop's
+    two kernels for its rotor count (a block of one lane and a block of
+    :data:`~mfcbench.sim.layout.VECTOR_BLOCK`). The cache does not notice edits in the kernels'
+    callees (``make clean-cache``), so this is a hint for messages and for the decision to warm
+    up, never a guarantee."""
+    from .loop import fly_run
+    from .vector_loop import _kernel
+
     try:
-        return bool(dispatcher._cache._cache_file._load_index())
+        if not _indexed(fly_run):
+            return False
+        if spec is not None and vector_support(spec) is not None:
+            return True
+        n_rotors = 4 if spec is None else spec.plant.airframe.n_rotors
+        return all(_indexed(_kernel(n_rotors, vb), closure=True) for vb in (1, VECTOR_BLOCK))
     except Exception:  # numba internals moved: assume nothing is cached
         return False
 
@@ -48,5 +67,6 @@ def warm_up(spec: RunSpec) -> None:
         warnings.simplefilter("ignore")
         simulate_runs([short], layout="staged")
         if vector_support(short) is None:
-            # a whole block and a lone run: both of the vectorised loop's kernels
-            simulate_runs([short] * (VECTOR_BLOCK + 1), layout="vector")
+            # a lone run and a block: both of the vectorised loop's kernels
+            simulate_runs([short], layout="vector")
+            simulate_runs([short] * VECTOR_BLOCK, layout="vector")
