@@ -34,6 +34,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from .._jit import cache_closure
 from .attitude import quat_to_rot
 from .indices import (
     D_FORCE,
@@ -599,7 +600,8 @@ class BatchKernel:
 
     def __init__(self, nr: int) -> None:
         self.nr = nr
-        self.blocks = _make(nr)
+        # keyed on the closure's code, not on numba's per-process pickle of it
+        self.blocks = cache_closure(_make(nr))
         self.scratch_rows = _scratch_rows(nr)
 
     def __call__(
