@@ -108,3 +108,36 @@ def test_crazyflie_derived_bandwidths_respect_the_motor(kind: str) -> None:
     fast = replace(fast, gains={**fast.gains})
     checks = {c.channel: c for c in check_loops(fast, af.motor_time_constant_s)}
     assert not checks["phi"].ok
+
+
+def test_a_law_derived_before_does_not_change_the_next_ones_bandwidths(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The margin-limited bandwidths are cached per law: ADRC with its observer given (the rule
+    derives only the bandwidths) and ADRC with the rule's observer, on the same airframe, differ
+    in their loops and must not share a bound; derived after the other, each is what it is
+    derived alone (from empty caches)."""
+    from mfcbench.control import tuning
+    from mfcbench.control.config import ChannelGains
+
+    af = make_airframe("X4", "os4")
+    w_o = {"x": 4.0, "y": 4.0, "z": 4.0, "phi": 20.0, "theta": 20.0, "psi": 10.0}
+    given = {ch: ChannelGains(0.0, 0.0, 0.0, observer_bandwidth=w) for ch, w in w_o.items()}
+    laws = {  # (template, observer from the rule)
+        "given": (ControllerConfig("ADRC", "adrc", given, dt_s=DT_C), False),
+        "rule": (ControllerConfig("ADRC", "adrc", {}, dt_s=DT_C), True),
+    }
+
+    def fresh_caches() -> None:
+        monkeypatch.setattr(tuning, "_CACHE", {})
+        monkeypatch.setattr(tuning, "_LIMITED", {})
+
+    alone = {}
+    for name, (cfg, observer) in laws.items():
+        fresh_caches()
+        alone[name] = derive(cfg, af, observer=observer)
+    assert alone["given"].gains["x"].kd != alone["rule"].gains["x"].kd  # the loops differ
+    for first, then in (("given", "rule"), ("rule", "given")):
+        fresh_caches()
+        derive(laws[first][0], af, observer=laws[first][1])
+        assert derive(laws[then][0], af, observer=laws[then][1]) == alone[then], (first, then)

@@ -300,6 +300,39 @@ def test_nominal_overrides_and_case_airframe() -> None:
     assert hexa.fault_effectiveness == (1.0, 0.5, 1.0, 1.0, 1.0, 1.0)
 
 
+def test_margin_check_takes_each_cases_nominal_alpha_ratio() -> None:
+    """iPID's alpha given in the file acts through alpha / beta of the case's nominal airframe:
+    the same controller passes on the OS4 (alpha = 1 / I_x, ratio 1) and is refused on a case
+    with 4.8 times its roll and pitch inertia, also after the first case was checked."""
+    text = """\
+name: alpha
+seed: 1
+simulation: {dt_s: 0.001, duration_s: 1.0}
+reference:
+  position: {kind: hover, point_m: [0.0, 0.0, 1.0]}
+airframe: {preset: X4, params: os4}
+controllers:
+  - name: iPID
+    kind: ipid
+    dt_s: 0.005
+    gains:
+      position: {bandwidth_rad_s: 1.0}
+      attitude: {bandwidth_rad_s: 5.0}
+      yaw: {bandwidth_rad_s: 2.0}
+    alpha: {theta: 160.56, phi: 160.56}
+cases:
+"""
+    light = "  - {name: light}\n"
+    heavy = (
+        "  - {name: heavy, airframe: {preset: X4, params: os4,\n"
+        "                             overrides: {inertia_kgm2: [0.03, 0.03, 0.01121]}}}\n"
+    )
+    loads_scenario(text + light, "light.yaml")
+    for cases in (heavy, light + heavy):
+        with pytest.raises(ScenarioError, match=r"attitude loop \(phi\): phase margin -6 deg"):
+            loads_scenario(text + cases, "alpha.yaml")
+
+
 def test_build_spec_refuses_a_foreign_task(minimal: Scenario) -> None:
     task = plan_tasks(minimal)[0]
     with pytest.raises(ValueError, match="is not case 0"):

@@ -301,10 +301,14 @@ def _derive(
         )
 
     # the margins depend on the law, its period, estimator and the motor, not on the authority:
-    # the margin-limited bandwidth is cached on those, then capped per airframe
+    # the margin-limited bandwidth is cached on those, then capped per airframe. The law
+    # includes what the rule does not fill in and the gains keep (an ADRC observer or K_s, Phi
+    # given in the file, ``observer`` / ``sliding`` False): two laws differing only there must
+    # not share a bound
     law_key = repr(
         (cfg.kind, cfg.dt_s, cfg.differentiator, cfg.filter_tau_s, cfg.window,
-         cfg.estimator_input, cfg.ref_filter_tau_s, tau, sorted(ratios.items()))
+         cfg.estimator_input, cfg.ref_filter_tau_s, tau, sorted(ratios.items()),
+         sliding, observer, sorted(cfg.gains.items()))
     )  # fmt: skip
 
     def limited(group: str, channels: tuple[str, ...], hi: float, **fixed: float) -> float:

@@ -306,11 +306,10 @@ class Scenario(_Model):
                 out.append((("controllers", i), f"{exc}{where}"))
                 continue
             steps = round(c.dt_s / self.simulation.dt_s)
-            key = repr((cfg, tau, steps))
+            ratios = alpha_ratios(cfg, nominal)  # iPID's alpha / beta: the nominal airframe's
+            key = repr((cfg, tau, steps, sorted(ratios.items())))
             if key not in _LOOP_CACHE:
-                _LOOP_CACHE[key] = refusals(
-                    cfg, tau, substeps=steps, alpha_ratios=alpha_ratios(cfg, nominal)
-                )
+                _LOOP_CACHE[key] = refusals(cfg, tau, substeps=steps, alpha_ratios=ratios)
             for group, msg in _LOOP_CACHE[key]:
                 loc: Loc = (
                     ("controllers", i, "gains", group)
