@@ -185,9 +185,9 @@ def test_progress_says_compiling_until_the_first_batch(
 
 
 def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The hint follows numba's indexes of the loop kernels: present after a run, absent when the
-    staged loop's, or the vectorised loop's kernel of a block of one lane, is not in the index
-    (its index elsewhere and empty)."""
+    """The hint follows numba's indexes of the loop kernels: present after a warm-up, absent when
+    the staged loop's, or the vectorised loop's kernel of a block, is not in the index (its
+    index elsewhere and empty), although the other closure kernels share that index file."""
     from mfcbench.scenario import build_spec, load_scenario, plan_tasks
     from mfcbench.sim.layout import VECTOR_BLOCK
     from mfcbench.sim.loop import fly_run
@@ -203,9 +203,9 @@ def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.Mo
         assert not kernels_cached(spec)
     assert kernels_cached(spec)
     n = spec.plant.airframe.n_rotors
-    cache_file = _kernel(n, 1)._cache._cache_file
-    assert cache_file is not _kernel(n, VECTOR_BLOCK)._cache._cache_file
-    monkeypatch.setattr(cache_file, "_index_path", str(tmp_path / "none.nbi"))
+    monkeypatch.setattr(
+        _kernel(n, VECTOR_BLOCK)._cache._cache_file, "_index_path", str(tmp_path / "none.nbi")
+    )
     assert not kernels_cached(spec)
 
 

@@ -218,8 +218,9 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
 ) -> None:
     """A batch of runs the vectorised loop takes (X4 and X6, two durations, one with noise) and
     runs it does not (the simplified model, two controllers): ``auto`` groups the first by step
-    count, dt and rotor count into blocks (one run: a block of one lane), the others go to the
-    staged loop; every layout and thread count gives the same numbers bit for bit."""
+    count, dt and rotor count into blocks (a lone run: the staged loop; ``vector``: a block of
+    one lane), the others go to the staged loop; every layout and thread count gives the same
+    numbers bit for bit."""
     specs = _specs()
     noisy = dataclasses.replace(specs[0], noise_std=np.full(12, 0.01), seed=3)
     simplified = dataclasses.replace(specs[0], plant=Plant(PLANT.airframe, model="simplified"))
@@ -230,7 +231,8 @@ def test_simulate_runs_routes_each_group_to_a_loop_with_the_same_results(
     groups = route_runs(mixed, "auto")
     assert sorted(i for idx, _ in groups for i in idx) == list(range(len(mixed)))
     blocks = {tuple(idx): block for idx, block in groups}
-    assert blocks == {(0, 3, 6, 8, 9): VECTOR_BLOCK, (2, 7): VECTOR_BLOCK, (4,): 1, (1, 5): 0}
+    assert blocks == {(0, 3, 6, 8, 9): VECTOR_BLOCK, (2, 7): VECTOR_BLOCK, (1, 4, 5): 0}
+    assert (([4], 1) in route_runs(mixed, "vector")) and ([1, 5], 0) in route_runs(mixed, "vector")
     assert route_runs(mixed, "staged") == [(list(range(len(mixed))), 0)]
     ref = sb.simulate_runs(mixed, threads=1, layout="staged")
     for layout in ("auto", "vector"):

@@ -305,6 +305,8 @@ def _simulate(
 ) -> list[RunResult]:
     """:func:`simulate_runs` of ``specs`` through ``loop``, called on chunks of whole blocks
     of ``block`` runs (1: any chunk)."""
+    if not specs:
+        return []
     nmax = max(s.plant.airframe.n_rotors for s in specs)
     nx = ix.NX_BODY + nmax
     nb = len(specs)

@@ -7,13 +7,16 @@ of speed only.
 The rule of ``layout="auto"``: the runs the vectorised loop takes
 (:func:`mfcbench.sim.vector_loop.vector_support`) are grouped by step count, dt and rotor
 count; a group of at least :data:`VECTOR_MIN_RUNS` runs goes to the vectorised loop in blocks
-of :data:`VECTOR_BLOCK` lanes, the last one part-filled when the group is not a multiple of it,
-a single run in a block of one lane (:func:`vector_blocks`); every other run goes to the staged
-loop. Measured with benchmarks/bench_layout.py (the six controllers of bench_study.py in turn,
-X4, full model, wind, 1 kHz, 30 s; ns of CPU per vehicle-step, one thread, best of 2
-alternating rounds on the shared 2-core AVX-512 machine; "split" was the earlier rule: whole
-blocks of 4 and the rest in blocks of one lane), before the vectorised loop parked its empty
-lanes::
+of :data:`VECTOR_BLOCK` lanes, the last one part-filled when the group is not a multiple of it
+(:func:`vector_blocks`); every other run, a lone run of its group included, goes to the staged
+loop. A lone run would be about 20 % faster in a block of one lane (below; ``layout="vector"``
+flies it there), but that is one more kernel per rotor count to compile on a machine's first
+run (about 25-50 s of CPU each), and the staged loop's kernel is compiled anyway (it flies
+every run the vectorised loop does not take). Measured with benchmarks/bench_layout.py (the
+six controllers of bench_study.py in turn, X4, full model, wind, 1 kHz, 30 s; ns of CPU per
+vehicle-step, one thread, best of 2 alternating rounds on the shared 2-core AVX-512 machine;
+"split" was the earlier rule: whole blocks of 4 and the rest in blocks of one lane), before
+the vectorised loop parked its empty lanes::
 
     runs  staged   vb1   vb2   vb4    vb8   vb16  split
        1     762   603  5189  5203  10010  19955    624
@@ -39,8 +42,8 @@ long runs: its empty lanes were integrated with no rotor command, and after some
 flight their decaying numbers became subnormal (every vector instruction on them then takes a
 microcode assist): the whole block cost about 5 us per step against 1.4 us when full. Parked,
 an empty lane costs only its share of the block's arithmetic, so a part-filled last block beats
-blocks of one lane (3 runs: 418 against 666 ns). Two compiled kernels per rotor count (each
-(rotor count, block size) is a kernel of its own, about 25 s of CPU to compile, cached on disk).
+blocks of one lane (3 runs: 418 against 666 ns). One compiled kernel per rotor count under
+``auto`` (each (rotor count, block size) is a kernel of its own, cached on disk).
 """
 
 from __future__ import annotations
@@ -60,7 +63,7 @@ LAYOUTS: tuple[str, ...] = ("auto", "vector", "staged")
 #: Lanes per block of the vectorised loop chosen by simulate_runs.
 VECTOR_BLOCK = 4
 #: Fewest runs of one group that ``layout="auto"`` sends to the vectorised loop.
-VECTOR_MIN_RUNS = 1
+VECTOR_MIN_RUNS = 2
 
 
 def vector_blocks(n_runs: int) -> list[tuple[int, int]]:

@@ -37,8 +37,8 @@ def kernels_cached(spec: RunSpec | None = None) -> bool:
     """True when numba's cache holds the closed-loop kernels for their current source (then the
     first call loads them, in about a second, instead of compiling): the staged loop's and,
     when the vectorised loop takes ``spec`` (None: an X4 run with ideal sensing), that loop's
-    two kernels for its rotor count (a block of one lane and a block of
-    :data:`~mfcbench.sim.layout.VECTOR_BLOCK`). The cache does not notice edits in the kernels'
+    kernel of a block of :data:`~mfcbench.sim.layout.VECTOR_BLOCK` lanes for its rotor count
+    (what ``layout="auto"`` flies). The cache does not notice edits in the kernels'
     callees (``make clean-cache``), so this is a hint for messages and for the decision to warm
     up, never a guarantee."""
     from .loop import fly_run
@@ -50,7 +50,7 @@ def kernels_cached(spec: RunSpec | None = None) -> bool:
         if spec is not None and vector_support(spec) is not None:
             return True
         n_rotors = 4 if spec is None else spec.plant.airframe.n_rotors
-        return all(_indexed(_kernel(n_rotors, vb), closure=True) for vb in (1, VECTOR_BLOCK))
+        return _indexed(_kernel(n_rotors, VECTOR_BLOCK), closure=True)
     except Exception:  # numba internals moved: assume nothing is cached
         return False
 
@@ -67,6 +67,5 @@ def warm_up(spec: RunSpec) -> None:
         warnings.simplefilter("ignore")
         simulate_runs([short], layout="staged")
         if vector_support(short) is None:
-            # a lone run and a block: both of the vectorised loop's kernels
-            simulate_runs([short], layout="vector")
+            # a block: the vectorised loop's kernel of layout="auto"
             simulate_runs([short] * VECTOR_BLOCK, layout="vector")
