@@ -83,7 +83,9 @@ def test_every_preset_parameter_set_and_kind_flies_with_derived_gains() -> None:
                             },
                         )
                     )
-    results = simulate_runs(specs)
+    # the staged loop: one kernel for every rotor count (the vectorised loop would compile one
+    # per rotor count; its numbers are the same bit for bit, tests/test_vector_loop.py)
+    results = simulate_runs(specs, layout="staged")
     diverged = [r.spec.label["what"] for r in results if r.metrics[M_DIVERGED] > 0]
     assert not diverged, diverged
     # and they track: the 3-D error stays bounded (a 1 m circle flown by a slow outer loop lags,

@@ -88,8 +88,8 @@ def test_equals_the_staged_loop_bit_for_bit(staged: list[RunResult]) -> None:
 
 
 def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) -> None:
-    """A run alone (a block of one lane), and at lanes 0, 15, 16 and 19 of a batch of 20 whose
-    other runs differ (two blocks of 16, the second part-filled)."""
+    """A run alone (a block of one lane), and at lanes 0, 15, 16, 19 and 21 of a batch of 22
+    whose other runs differ (blocks of 4, the last part-filled), on 1 to 3 threads."""
     specs = _specs()
     one = simulate_runs_vector([specs[3]], fallback=False)[0]
     assert _same(one, staged[3])
@@ -108,10 +108,11 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
         for lane in lanes:
             assert _same(res[lane], staged[3]), (threads, lane)
     batch = batch[:20]
-    # blocks of 16 lanes, the second part-filled (the kernel called on the packed batch)
+    # the kernel called on the packed batch, in blocks of one lane (the kernel of a lone run
+    # under layout="vector", compiled above: other block sizes are other kernels to compile)
     packed: list[tuple[object, ...]] = []
     simulate_runs(batch, threads=1, loop=lambda *a: packed.append(a))
-    vector_loop(*packed[0], threads=1, block=16)
+    vector_loop(*packed[0], threads=1, block=1)
     metrics, hist = packed[0][23], packed[0][24]
     for lane in (0, 15, 16, 19):
         assert np.array_equal(metrics[lane], staged[3].metrics, equal_nan=True), lane
