@@ -68,7 +68,7 @@ from ..metrics import (
 )
 from ..sensors.ideal import ideal_measure
 from ..sensors.layout import NSS, RING_W
-from ..sensors.rng import RNG_W, rng_seed
+from ..sensors.rng import new_states, rng_seed
 from ..sensors.stage import sensors_init, sensors_step
 from .contracts import (
     CTRL_PLUGIN,
@@ -201,7 +201,7 @@ def run_batch(
     xhat = np.zeros(NXH)
     xinit = np.zeros(NXH)
     ss = np.zeros(NSS)
-    rng = np.zeros(RNG_W, dtype=np.uint32)
+    rng = new_states(1)[0]
     ring = np.zeros((NSENS, max(_max_steps(lim, L_RING_DEPTH), 1), RING_W))
     es = np.zeros(NES)
     eb = np.zeros((NSENS, max(_max_steps(lim, L_EB_DEPTH), 1), EB_W))
@@ -235,89 +235,23 @@ def run_batch(
     sr = np.zeros((max((mplan.shape[1] - NMP_FIXED) // NSE, 1), NSR))
     u_last = np.zeros(4)
     db = np.zeros(dist.shape[2])
+    # fly_run's arguments: run_batch's own, then the scratch above, in this order
+    shared = (
+        p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi,
+        refs, ref_id, dist, noise_std, noise_bias, sp, ep, seeds, lim, mplan, out_metrics,
+        out_hist, plug_step, plug_params, plug_state0, plug_nominal, out_status,
+    )  # fmt: skip
+    scratch = (
+        k1, k2, k3, k4, xs, x, dx, omega_scratch, truth, rotor, meas, fresh, stamp, xhat, xinit,
+        ss, rng, ring, es, eb, cmd, cmd_due, diag, omega_cmd, omega_in, omega_hold, u_applied,
+        alloc_work, cs, cx, buf_y, buf_v, buf_vd, est, pstate, cqueue, aring, e, e_prev, ms, ee,
+        ee_prev, sr, u_last, db,
+    )  # fmt: skip
     for b in range(nb):
         # the run's step events of the reference (a view made here: a leaf kernel cannot)
         n_ev = int(mplan[b, MP_NEV])
         steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
-        fly_run(
-            b,
-            p,
-            rot,
-            rot_fault,
-            x0,
-            gains,
-            opts,
-            alg_w,
-            pinv,
-            null,
-            null3,
-            theta,
-            sig_lo,
-            sig_hi,
-            refs,
-            ref_id,
-            dist,
-            noise_std,
-            noise_bias,
-            sp,
-            ep,
-            seeds,
-            lim,
-            mplan,
-            out_metrics,
-            out_hist,
-            plug_step,
-            plug_params,
-            plug_state0,
-            plug_nominal,
-            out_status,
-            k1,
-            k2,
-            k3,
-            k4,
-            xs,
-            x,
-            dx,
-            omega_scratch,
-            truth,
-            rotor,
-            meas,
-            fresh,
-            stamp,
-            xhat,
-            xinit,
-            ss,
-            rng,
-            ring,
-            es,
-            eb,
-            cmd,
-            cmd_due,
-            diag,
-            omega_cmd,
-            omega_in,
-            omega_hold,
-            u_applied,
-            alloc_work,
-            cs,
-            cx,
-            buf_y,
-            buf_v,
-            buf_vd,
-            est,
-            pstate,
-            cqueue,
-            aring,
-            e,
-            e_prev,
-            ms,
-            ee,
-            ee_prev,
-            sr,
-            u_last,
-            db,
-            steps_b,
-        )
+        fly_run(b, *shared, *scratch, steps_b)
 
 
 @leaf_kernel
