@@ -100,7 +100,9 @@ def run(repeats: int = 3) -> dict[str, float]:
     return out
 
 
-def report(r: dict[str, float], rotorpy: float | None) -> list[str]:
+def report(
+    r: dict[str, float], rotorpy: float | None, rotorpy_closed: float | None = None
+) -> list[str]:
     lines = [
         f"vectorised closed loop, batch of 1000, SMC-MFC cascade (200 Hz), full model, wind: "
         f"{r['smc_mfc_batch']:,.0f} vehicle-steps/s per core (target {TARGET_BATCH:,}; "
@@ -120,6 +122,13 @@ def report(r: dict[str, float], rotorpy: float | None) -> list[str]:
             f"staged loop one vehicle {r['pid_one_staged'] / rotorpy:,.0f}x "
             f"(target {TARGET_RATIO:,}x)"
         )
+    if rotorpy_closed:
+        lines.append(
+            f"  RotorPy's own closed loop (SE3Control + circle, every 500 Hz step, same run): "
+            f"{rotorpy_closed:,.0f} steps/s; batch {r['pid_batch'] / rotorpy_closed:,.0f}x, one "
+            f"vehicle {r['pid_one'] / rotorpy_closed:,.0f}x (context: the target's ratio is to "
+            "the vehicle step alone, above)"
+        )
     return lines
 
 
@@ -128,5 +137,6 @@ if __name__ == "__main__":
     import bench_rotorpy
 
     res = run()
-    print("\n".join(report(res, bench_rotorpy.steps_per_s())))
+    rp, rp_closed = bench_rotorpy.steps_per_s(), bench_rotorpy.closed_loop_steps_per_s()
+    print("\n".join(report(res, rp, rp_closed)))
     print(f"load: {os.getloadavg()}")

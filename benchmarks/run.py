@@ -37,7 +37,9 @@ def main() -> None:
     )
     rp = vector(r)
     print(f"load (uptime): {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    for line in bench_vector_loop.report(bench_vector_loop.run(), rp):
+    loop = bench_vector_loop.run()
+    rp_closed = bench_rotorpy.closed_loop_steps_per_s()
+    for line in bench_vector_loop.report(loop, rp, rp_closed):
         print(line)
     s = bench_study.run()
     print(
