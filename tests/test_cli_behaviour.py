@@ -191,7 +191,7 @@ def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.Mo
     from mfcbench.scenario import build_spec, load_scenario, plan_tasks
     from mfcbench.sim.layout import VECTOR_BLOCK
     from mfcbench.sim.loop import fly_run
-    from mfcbench.sim.vector_loop import _kernel
+    from mfcbench.sim.vector_loop import _kernel, spec_variant
     from mfcbench.sim.warmup import kernels_cached, warm_up
 
     scenario = load_scenario(MC)
@@ -202,10 +202,8 @@ def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.Mo
         m.setattr(fly_run._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
         assert not kernels_cached(spec)
     assert kernels_cached(spec)
-    n = spec.plant.airframe.n_rotors
-    monkeypatch.setattr(
-        _kernel(n, VECTOR_BLOCK)._cache._cache_file, "_index_path", str(tmp_path / "none.nbi")
-    )
+    kernel = _kernel(spec.plant.airframe.n_rotors, VECTOR_BLOCK, *spec_variant(spec))
+    monkeypatch.setattr(kernel._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
     assert not kernels_cached(spec)
 
 

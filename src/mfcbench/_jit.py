@@ -54,11 +54,25 @@ def leaf_kernel(func: F) -> F:
 
 
 def piece(func: F) -> F:
-    """A scalar piece of physics inlined into every caller at numba IR level
-    (``inline="always"``): the scalar kernels and the vectorised batch kernel call the same
-    function, so that each equation is written once, and inside a loop over vehicles the piece
-    becomes straight-line code that LLVM can vectorise. Pieces take and return scalars only."""
-    return numba.njit(inline="always", error_model="numpy", nogil=True)(func)  # type: ignore[return-value]
+    """A scalar piece of physics (scalars in, scalars out) that the scalar kernels and the
+    vectorised batch kernel call, so that each equation is written once. An ordinary compiled
+    call, compiled once: numba links the piece's code into each caller's module before LLVM
+    optimises it, and LLVM inlines it there (a piece is small), so that inside a loop over
+    vehicles it becomes straight-line code that LLVM can vectorise. (Inlining at numba IR level,
+    ``inline="always"``, gives the same machine code, but numba types and lowers the piece again
+    at every call site: most of the closed loop's compile time.)"""
+    options: dict[str, Any] = {"error_model": "numpy", "nogil": True}
+    return _one_compilation_per_type(numba.njit(**options)(func))
+
+
+def nested_leaf(func: F) -> F:
+    """A ``leaf_kernel`` made by a kernel factory (a closure over compile-time sizes) and
+    compiled as part of its caller (not cached on its own: the caller's cache entry holds its
+    code): an ordinary call that LLVM inlines where that pays, as :func:`piece`. For the lane
+    helpers of the vectorised loops, whose callers are large: numba's passes cost more than
+    linearly in a function's size."""
+    options: dict[str, Any] = {"error_model": "numpy", "nogil": True, "_nrt": False}
+    return _one_compilation_per_type(numba.njit(**options)(func))
 
 
 def inline_leaf(func: F) -> F:

@@ -1,8 +1,8 @@
 """Vectorised open-loop integration of a batch of vehicles: the full model (eqs. 1-10) with RK4.
 
 The same physics as :func:`mfcbench.dynamics.model.derivatives` (the scalar pieces
-``rotor_terms``, ``rigid_body``, ``body_airspeed``, ``motor_rate``, ``unit_quaternion`` are
-inlined into both), arranged so that the CPU computes 8 vehicles per instruction (AVX-512):
+``rotor_terms``, ``rigid_body``, ``body_airspeed``, ``motor_rate``, ``unit_quaternion``, which
+LLVM inlines into both), arranged so that the CPU computes 8 vehicles per instruction (AVX-512):
 
 - structure of arrays, vehicles innermost: parameters ``pb`` (NBP, B), rotor table ``rb``
   (nmax, NBR, B), state ``x`` (NX, B) with NX = 13 + nmax, commands ``cmd`` (K, nmax, B),
@@ -34,7 +34,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import cache_closure
+from .._jit import cache_closure, nested_leaf
 from .attitude import quat_to_rot
 from .indices import (
     D_FORCE,
@@ -92,11 +92,9 @@ MAX_ROTORS = 12
 # no reference counting (numba's NRT): nothing here allocates, and NRT's calls inside the vehicle
 # loop would stop LLVM from vectorising it (as in mfcbench._jit.leaf_kernel)
 _LEAF: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
-_INLINE_LEAF: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
-                                "_nrt": False}  # fmt: skip
 
 
-@numba.njit(**_INLINE_LEAF)
+@nested_leaf
 def _rotor(s, vb, j, i, s_r, s_xs, s_c, acc, vbv, rates, coeffs, on, wmin, wmax, emot):
     """Rotor i of vehicle j added to the accumulators (:func:`rotor_terms`)."""
     r0 = (s_r + i * NBR) * vb + j
@@ -124,7 +122,7 @@ def _rotor(s, vb, j, i, s_r, s_xs, s_c, acc, vbv, rates, coeffs, on, wmin, wmax,
     )
 
 
-@numba.njit(**_INLINE_LEAF)
+@nested_leaf
 def _rk(s, vb, j, k, s_x, s_xs, s_ks, dxk, first, ck, cin):
     """RK4 bookkeeping of state row k of vehicle j: ks = k1 + 2 k2 + 2 k3 + k4 accumulated in
     rk4_step's order (ks = dx at the first stage), xs = x + cin dx."""
@@ -155,11 +153,11 @@ def scratch_layout(nr: int) -> tuple[int, int, int, int, int, int, int]:
 
 def make_rk4_block(nr: int, vb: int) -> Any:
     """The RK4 step of a block of ``vb`` lanes with ``nr`` rotor slots (both compile-time
-    constants), inlined into its caller: ``rk4_block(s, dt)`` over the scratch of
+    constants), an ordinary call of its caller: ``rk4_block(s, dt)`` over the scratch of
     :func:`scratch_layout`. Shared by the open-loop kernel and the vectorised closed loop."""
     rk4_stage, rk4_finish = make_rk4_parts(nr, vb)
 
-    @numba.njit(**_INLINE_LEAF)
+    @nested_leaf
     def rk4_block(s, dt):
         """One RK4 step of dt [s] for every lane of the block scratch ``s`` (rows of
         :func:`scratch_layout`), commands and disturbances held: rk4_step's arithmetic lane by
@@ -172,7 +170,7 @@ def make_rk4_block(nr: int, vb: int) -> Any:
 
 
 def make_rk4_parts(nr: int, vb: int) -> tuple[Any, Any]:
-    """The pieces of :func:`make_rk4_block`'s step, inlined into their caller:
+    """The pieces of :func:`make_rk4_block`'s step (ordinary calls of their caller):
     ``rk4_stage(s, dt, st)``, stage st (0-3) of every lane (the right-hand side at xs: after
     stage 0, the ks rows hold k1 = dx/dt at x, as :func:`mfcbench.dynamics.model.derivatives`
     gives it, and xs = x + dt/2 k1), and ``rk4_finish(s, dt)``, the update of x, its projection
@@ -181,7 +179,7 @@ def make_rk4_parts(nr: int, vb: int) -> tuple[Any, Any]:
     nx = NX_BODY + nr
     s_x, s_xs, s_ks, s_p, s_r, s_c, s_d = scratch_layout(nr)
 
-    @numba.njit(**_INLINE_LEAF)
+    @nested_leaf
     def rk4_stage(s, dt, st):
         """Stage st of rk4_step's arithmetic, lane by lane."""
         ck = 1.0 if st == 0 or st == 3 else 2.0
@@ -509,7 +507,7 @@ def make_rk4_parts(nr: int, vb: int) -> tuple[Any, Any]:
                 dw = dw * (emot * s[(s_r + i * NBR + BR_ACTIVE) * vb + j])
                 _rk(s, vb, j, k, s_x, s_xs, s_ks, dw, first, ck, cin)
 
-    @numba.njit(**_INLINE_LEAF)
+    @nested_leaf
     def rk4_finish(s, dt):
         """x + dt/6 (k1 + 2 k2 + 2 k3 + k4), the projection, xs = x."""
         # x + dt/6 (k1 + 2 k2 + 2 k3 + k4), then project_state: unit quaternion,

@@ -45,7 +45,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from .._jit import cache_closure
+from .._jit import cache_closure, nested_leaf
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import built_in_command, cascade_init
 from ..control.plugin_config import PluginControllerConfig
@@ -122,8 +122,11 @@ __all__ = ["simulate_runs_vector", "vector_loop", "vector_support"]
 _LEAF: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
 
 
-def _make(nr: int, vb: int) -> Any:
-    """The lock-step closed loop for ``nr`` rotor slots and blocks of ``vb`` lanes."""
+def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
+    """The lock-step closed loop for ``nr`` rotor slots and blocks of ``vb`` lanes; without
+    ``sensing`` (no run of the batch has realistic sensors and a filter estimator) or ``oracle``
+    (none has the exact differentiator) those stages are left out of the kernel: numba prunes
+    the branches on these compile-time constants, so their kernels are not even compiled."""
     nx = ix.NX_BODY + nr
     s_x, s_xs, _, _, _, s_c, s_d = bk.scratch_layout(nr)
     rk4_block = bk.make_rk4_block(nr, vb)
@@ -132,6 +135,144 @@ def _make(nr: int, vb: int) -> Any:
     truth_lane = vs.make_truth_lane(nr, vb)
     spf_lane, acc_lane, motor_rows_lane = vs.make_accel_lanes(nr, vb)
     ncmd = max(nr, 4)
+
+    @nested_leaf
+    def start_lane(
+        j,
+        b,
+        active,
+        p,
+        rot,
+        x0,
+        opts,
+        null,
+        dist,
+        sp,
+        ep,
+        seeds,
+        lim,
+        mplan,
+        out_metrics,
+        s,
+        lf,
+        li,
+        xl,
+        dxl,
+        truth,
+        rotor,
+        meas,
+        fresh,
+        stamp,
+        xhat,
+        cmd,
+        diag,
+        omega_cmd,
+        omega_in,
+        omega_hold,
+        omega_scratch,
+        u_applied,
+        u_last,
+        cs,
+        cx,
+        buf_y,
+        buf_v,
+        buf_vd,
+        aring,
+        ms,
+        ee,
+        sr,
+        db,
+        rng,
+        ss,
+        ring,
+        es,
+        eb,
+        xinit,
+        cqueue,
+    ):
+        """Lane j of the block at the start of run b (``active``: a run of the batch, else a
+        padded lane that repeats the batch's last run): run_batch's start. Its own kernel
+        (called once per lane and run), so that numba's passes see two functions of half the
+        size instead of one (their cost grows faster than the size)."""
+        nd = db.shape[1]
+        pb = p[b]
+        n = int(pb[ix.P_NROT])
+        x = xl[j]
+        for k in range(nx):
+            x[k] = x0[b, k]
+            dxl[j, k] = 0.0
+        load_params(s, j, pb)
+        load_rotors(s, j, rot[b], n)
+        for k in range(nx):
+            s[(s_x + k) * vb + j] = x[k]
+            s[(s_xs + k) * vb + j] = x[k]
+        lf[j, LF_ACTIVE] = 1.0 if active else 0.0
+        lf[j, LF_FAULTED] = 0.0
+        lf[j, LF_MIX] = 0.0
+        lf[j, LF_ROW] = 0.0
+        lf[j, LF_T1] = 0.0
+        lf[j, LF_DIVERGED] = 0.0
+        ctrl_b = int(lim[b, L_CTRL_STEPS])
+        li[j, vs.LI_CTRL] = ctrl_b
+        li[j, vs.LI_NEXT_CTRL] = 0
+        li[j, vs.LI_SAMPLE] = 0
+        li[j, vs.LI_MEAS] = int(lim[b, L_IDEAL_STEPS])
+        li[j, vs.LI_NEXT_MEAS] = 0
+        li[j, vs.LI_DA] = int(lim[b, L_ACTUATOR_STEPS])
+        li[j, vs.LI_STRIDE] = int(lim[b, L_HIST_STRIDE])
+        li[j, vs.LI_NEXT_HIST] = int(lim[b, L_HIST_STRIDE])
+        li[j, vs.LI_NEV] = int(mplan[b, MP_NEV])
+        li[j, vs.LI_KSS] = int(mplan[b, MP_K_SS])
+        li[j, vs.LI_NROT] = n
+        li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
+        li[j, vs.LI_NULL0] = vs.null_is_zero(null[b, 0])
+        li[j, vs.LI_NULL0 + 1] = vs.null_is_zero(null[b, 1])
+        li[j, vs.LI_SPF] = int(lim[b, L_SPF_STEPS])
+        li[j, vs.LI_NEXT_SPF] = 0
+        li[j, vs.LI_DC] = int(lim[b, L_COMPUTE_STEPS])
+        li[j, vs.LI_FILTER] = 0 if int(ep[b, E_KIND]) == EST_IDEAL else 1
+        li[j, vs.LI_ORACLE] = 1 if int(lim[b, L_NEED]) & NEED_ACC else 0
+        li[j, vs.LI_NOW] = 0
+        rng_seed(rng[j], seeds[b])
+        uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
+        for i in range(nr):
+            omega_in[j, i] = omega_hold[j, i]
+            omega_cmd[j, i] = omega_hold[j, i]
+        actuators_init(omega_hold[j], aring[j])
+        truth[j, :] = 0.0
+        for k in range(nd):
+            db[j, k] = dist[b, 0, k]
+        plant_truth(x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j])
+        # the block's command and disturbance rows at the start (stage 0 of the first
+        # step may be evaluated before the lane loop writes them)
+        for i in range(nr):
+            s[(s_c + i) * vb + j] = omega_in[j, i]
+        for k in range(nd):
+            s[(s_d + k) * vb + j] = db[j, k]
+        meas[j, :] = 0.0
+        for k in range(NXH):
+            xinit[j, k] = truth[j, k] if k < 15 else 0.0
+        if sensing:
+            sensors_init(sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j])
+            estimator_init(ep[b], es[j], eb[j], xinit[j], xhat[j])
+        else:  # what both do for ideal estimation (nothing else reads ss, ring, es, eb)
+            vs.ideal_sensing_init(fresh[j], stamp[j], xinit[j], xhat[j])
+        diag[j, :] = 0.0
+        cmd[j, :] = 0.0
+        cqueue[j, :, :] = 0.0
+        cascade_init(truth[j], uz_hold, opts[b], cs[j], cx[j], buf_y[j], buf_v[j], buf_vd[j])
+        u_applied[j, :] = 0.0
+        u_applied[j, 0] = uz_hold
+        if active:
+            for k in range(NM):
+                out_metrics[b, k] = 0.0
+            out_metrics[b, M_DIVERGED_AT] = np.nan
+        ms[j, :] = 0.0
+        ms[j, MS_EST_T] = -1.0
+        ee[j, :] = 0.0
+        u_last[j, :] = 0.0
+        ms[j, MS_POWER_PREV] = truth[j, T_POWER]
+        sr[j, :, :] = 0.0
 
     @numba.njit(**_LEAF)
     def blocks(
@@ -216,86 +357,14 @@ def _make(nr: int, vb: int) -> Any:
             nj = min(vb, nb - j0)
             # ---- start of every run of the block (run_batch's start, lane by lane) ---------
             for j in range(vb):
-                b = min(j0 + j, nb - 1)
-                pb = p[b]
-                n = int(pb[ix.P_NROT])
-                x = xl[j]
-                for k in range(nx):
-                    x[k] = x0[b, k]
-                    dxl[j, k] = 0.0
-                load_params(s, j, pb)
-                load_rotors(s, j, rot[b], n)
-                for k in range(nx):
-                    s[(s_x + k) * vb + j] = x[k]
-                    s[(s_xs + k) * vb + j] = x[k]
-                lf[j, LF_ACTIVE] = 1.0 if j < nj else 0.0
-                lf[j, LF_FAULTED] = 0.0
-                lf[j, LF_MIX] = 0.0
-                lf[j, LF_ROW] = 0.0
-                lf[j, LF_T1] = 0.0
-                lf[j, LF_DIVERGED] = 0.0
-                ctrl_b = int(lim[b, L_CTRL_STEPS])
-                li[j, vs.LI_CTRL] = ctrl_b
-                li[j, vs.LI_NEXT_CTRL] = 0
-                li[j, vs.LI_SAMPLE] = 0
-                li[j, vs.LI_MEAS] = int(lim[b, L_IDEAL_STEPS])
-                li[j, vs.LI_NEXT_MEAS] = 0
-                li[j, vs.LI_DA] = int(lim[b, L_ACTUATOR_STEPS])
-                li[j, vs.LI_STRIDE] = int(lim[b, L_HIST_STRIDE])
-                li[j, vs.LI_NEXT_HIST] = int(lim[b, L_HIST_STRIDE])
-                li[j, vs.LI_NEV] = int(mplan[b, MP_NEV])
-                li[j, vs.LI_KSS] = int(mplan[b, MP_K_SS])
-                li[j, vs.LI_NROT] = n
-                li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
-                li[j, vs.LI_NULL0] = vs.null_is_zero(null[b, 0])
-                li[j, vs.LI_NULL0 + 1] = vs.null_is_zero(null[b, 1])
-                li[j, vs.LI_SPF] = int(lim[b, L_SPF_STEPS])
-                li[j, vs.LI_NEXT_SPF] = 0
-                li[j, vs.LI_DC] = int(lim[b, L_COMPUTE_STEPS])
-                li[j, vs.LI_FILTER] = 0 if int(ep[b, E_KIND]) == EST_IDEAL else 1
-                li[j, vs.LI_ORACLE] = 1 if int(lim[b, L_NEED]) & NEED_ACC else 0
-                li[j, vs.LI_NOW] = 0
-                rng_seed(rng[j], seeds[b])
-                uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
-                for i in range(nr):
-                    omega_in[j, i] = omega_hold[j, i]
-                    omega_cmd[j, i] = omega_hold[j, i]
-                actuators_init(omega_hold[j], aring[j])
-                truth[j, :] = 0.0
-                for k in range(nd):
-                    db[j, k] = dist[b, 0, k]
-                plant_truth(
-                    x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j]
-                )
-                # the block's command and disturbance rows at the start (stage 0 of the first
-                # step may be evaluated before the lane loop writes them)
-                for i in range(nr):
-                    s[(s_c + i) * vb + j] = omega_in[j, i]
-                for k in range(nd):
-                    s[(s_d + k) * vb + j] = db[j, k]
-                meas[j, :] = 0.0
-                sensors_init(sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j])
-                for k in range(NXH):
-                    xinit[j, k] = truth[j, k] if k < 15 else 0.0
-                estimator_init(ep[b], es[j], eb[j], xinit[j], xhat[j])
-                diag[j, :] = 0.0
-                cmd[j, :] = 0.0
-                cqueue[j, :, :] = 0.0
-                cascade_init(
-                    truth[j], uz_hold, opts[b], cs[j], cx[j], buf_y[j], buf_v[j], buf_vd[j]
-                )
-                u_applied[j, :] = 0.0
-                u_applied[j, 0] = uz_hold
-                if j < nj:
-                    for k in range(NM):
-                        out_metrics[b, k] = 0.0
-                    out_metrics[b, M_DIVERGED_AT] = np.nan
-                ms[j, :] = 0.0
-                ms[j, MS_EST_T] = -1.0
-                ee[j, :] = 0.0
-                u_last[j, :] = 0.0
-                ms[j, MS_POWER_PREV] = truth[j, T_POWER]
-                sr[j, :, :] = 0.0
+                start_lane(
+                    j, min(j0 + j, nb - 1), j < nj, p, rot, x0, opts, null,
+                    dist, sp, ep, seeds, lim, mplan, out_metrics, s, lf, li, xl,
+                    dxl, truth, rotor, meas, fresh, stamp, xhat, cmd, diag,
+                    omega_cmd, omega_in, omega_hold, omega_scratch, u_applied,
+                    u_last, cs, cx, buf_y, buf_v, buf_vd, aring, ms, ee, sr, db,
+                    rng, ss, ring, es, eb, xinit, cqueue,
+                )  # fmt: skip
             nsteps = int(lim[j0, L_NSTEPS])
             dt = lim[j0, L_DT]
             for step in range(nsteps):
@@ -318,7 +387,7 @@ def _make(nr: int, vb: int) -> Any:
                             v = dist[b, jj, k]
                             db[j, k] = v
                             s[(s_d + k) * vb + j] = v
-                        if li[j, vs.LI_ORACLE] == 1:
+                        if oracle and li[j, vs.LI_ORACLE] == 1:
                             now |= vs.NOW_ACC
                     if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
                         li[j, vs.LI_NEXT_SPF] = step + li[j, vs.LI_SPF]
@@ -342,11 +411,11 @@ def _make(nr: int, vb: int) -> Any:
                     ref = refs[ref_id[b]]
                     tj = truth[j]
                     xh = xhat[j]
-                    if now & vs.NOW_SPF:
+                    if sensing and now & vs.NOW_SPF:
                         spf_lane(s, j, pb[ix.P_G], tj)
-                    if now & vs.NOW_ACC:
+                    if oracle and now & vs.NOW_ACC:
                         acc_lane(s, j, pb, dxl[j], tj)
-                    if li[j, vs.LI_FILTER] == 1:
+                    if sensing and li[j, vs.LI_FILTER] == 1:
                         sensors_step(
                             step, t, tj, sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j]
                         )
@@ -370,7 +439,7 @@ def _make(nr: int, vb: int) -> Any:
                         ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh)
                     else:
                         fresh[j, S_POS] = 0.0
-                    if now & vs.NOW_ACC:
+                    if oracle and now & vs.NOW_ACC:
                         oracle_accelerations(tj, xh)
                     nsteps_b = nsteps
                     cj = cmd[j]
@@ -603,13 +672,30 @@ def _make(nr: int, vb: int) -> Any:
     return blocks
 
 
-_CACHE: dict[tuple[int, int], Any] = {}
+_CACHE: dict[tuple[int, int, bool, bool], Any] = {}
 
 
-def _kernel(nr: int, vb: int) -> Any:
-    if (nr, vb) not in _CACHE:
-        _CACHE[nr, vb] = cache_closure(_make(nr, vb))
-    return _CACHE[nr, vb]
+def _kernel(nr: int, vb: int, sensing: bool = False, oracle: bool = False) -> Any:
+    """The kernel for ``nr`` rotor slots, blocks of ``vb`` lanes and the stages of
+    :func:`_make` (the variant is part of the closure, hence of its cache key)."""
+    key = (nr, vb, bool(sensing), bool(oracle))
+    if key not in _CACHE:
+        _CACHE[key] = cache_closure(_make(*key))
+    return _CACHE[key]
+
+
+def batch_variant(ep: np.ndarray, lim: np.ndarray) -> tuple[bool, bool]:
+    """(sensing, oracle) of :func:`_kernel` for a packed batch: whether any run has a filter
+    estimator (realistic sensors), whether any has the exact differentiator."""
+    sensing = bool(np.any(ep[:, E_KIND].astype(np.int64) != EST_IDEAL))
+    oracle = bool(np.any(lim[:, L_NEED].astype(np.int64) & NEED_ACC))
+    return sensing, oracle
+
+
+def spec_variant(spec: sb.RunSpec) -> tuple[bool, bool]:
+    """:func:`batch_variant` of a batch of runs like ``spec`` (before packing)."""
+    exact = getattr(spec.controller, "differentiator", None) == "exact"
+    return spec.estimation.kind != "ideal", exact
 
 
 def vector_loop(*args: Any, threads: int | None = None, block: int | None = None) -> None:
@@ -628,7 +714,7 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
         raise ValueError("the vectorised loop needs one step count and dt for the batch")
     nmax = rot.shape[1]
     vb = block or (bk.BLOCK if nb > 1 else 1)
-    run = _kernel(nmax, vb)
+    run = _kernel(nmax, vb, *batch_variant(ep, lim))
     nblocks = (nb + vb - 1) // vb
     nt = max(1, min(threads or numba.get_num_threads(), nblocks))
     cuts = [nblocks * t // nt for t in range(nt + 1)]

@@ -17,8 +17,11 @@ bit for bit:
   wrapped by :func:`wrap_fast` (the value of :func:`mfcbench.angles.wrap_angle`, without the
   library fmod call in the common case).
 
-These are inlined into the block kernel (numba IR inlining, closures over the compile-time rotor
-count and block size), so no call or array-struct passing is left per lane and step.
+The per-step ones (truth_lane, tracking_lane, allocation_lane, wrap_fast) are inlined into the
+block kernel at numba IR level, so no call or array-struct passing is left per lane and step;
+the others (loaders, accelerations: closures over the compile-time rotor count and block size)
+are ordinary compiled calls (:func:`mfcbench._jit.nested_leaf`), which LLVM inlines where that
+pays, and which numba does not type and lower again inside the block kernel.
 """
 
 from __future__ import annotations
@@ -26,9 +29,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numba
 import numpy as np
 
+from .._jit import inline_leaf, nested_leaf
 from ..control.layout import NCS
 from ..dynamics import batch as bk
 from ..dynamics import indices as ix
@@ -84,6 +87,7 @@ __all__ = [
     "NLF",
     "NLI",
     "allocation_lane",
+    "ideal_sensing_init",
     "lane_arrays",
     "make_accel_lanes",
     "make_loaders",
@@ -93,8 +97,6 @@ __all__ = [
     "wrap_fast",
 ]
 
-_INLINE: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
-                           "_nrt": False}  # fmt: skip
 
 # per-lane scalars lf (vb, NLF)
 LF_ACTIVE = 0  # 1 while the run is simulated (0: padded lane, or stopped after divergence)
@@ -135,7 +137,7 @@ NOW_ACC = 4  # the accelerations for the oracle
 _TWO_PI = 2.0 * math.pi
 
 
-@numba.njit(**_INLINE)
+@inline_leaf
 def wrap_fast(a):
     """:func:`mfcbench.angles.wrap_angle` ((a + pi) mod 2 pi - pi, Python's float modulo),
     bit for bit: for a + pi in [-2 pi, 2 pi) the modulo is a + pi or a + pi + 2 pi (fmod is
@@ -157,7 +159,7 @@ def make_loaders(nr: int, vb: int) -> tuple[Any, Any]:
     s_p = bk.scratch_layout(nr)[3]
     s_r = bk.scratch_layout(nr)[4]
 
-    @numba.njit(**_INLINE)
+    @nested_leaf
     def load_rotors(s, j, rot_b, n):
         """Rotor table rows of lane j from rot_b (nmax, NRC) (as dynamics.batch_run.pack_batch)."""
         for i in range(nr):
@@ -169,7 +171,7 @@ def make_loaders(nr: int, vb: int) -> tuple[Any, Any]:
             s[(s_r + i * bk.NBR + bk.BR_D) * vb + j] = rot_b[i, ix.R_D] if live else 0.0
             s[(s_r + i * bk.NBR + bk.BR_ACTIVE) * vb + j] = 1.0 if live else 0.0
 
-    @numba.njit(**_INLINE)
+    @nested_leaf
     def load_params(s, j, pb):
         """Parameter rows (dynamics.batch BP_*) of lane j from the plant vector pb (NP,)."""
         flags = int(pb[ix.P_FLAGS])
@@ -214,7 +216,7 @@ def make_truth_lane(nr: int, vb: int) -> Any:
     s_x = bk.scratch_layout(nr)[0]
     nx = ix.NX_BODY + nr
 
-    @numba.njit(**_INLINE)
+    @inline_leaf
     def truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor):
         q = s_x * vb + j
         for k in range(3):
@@ -268,7 +270,7 @@ def make_accel_lanes(nr: int, vb: int) -> tuple[Any, Any, Any]:
     s_x, s_xs, s_ks, s_p, s_r = bk.scratch_layout(nr)[:5]
     nx = ix.NX_BODY + nr
 
-    @numba.njit(**_INLINE)
+    @nested_leaf
     def spf_lane(s, j, g, truth):
         q = s_x * vb + j
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = quat_to_rot(
@@ -285,7 +287,7 @@ def make_accel_lanes(nr: int, vb: int) -> tuple[Any, Any, Any]:
         truth[T_SPF + 1] = r01 * ax + r11 * ay + r21 * az
         truth[T_SPF + 2] = r02 * ax + r12 * ay + r22 * az
 
-    @numba.njit(**_INLINE)
+    @nested_leaf
     def acc_lane(s, j, pb, dx, truth):
         for k in range(nx):
             dx[k] = s[(s_ks + k) * vb + j]
@@ -296,7 +298,7 @@ def make_accel_lanes(nr: int, vb: int) -> tuple[Any, Any, Any]:
         truth[T_EUL_ACC + 1] = a2
         truth[T_EUL_ACC + 2] = a3
 
-    @numba.njit(**_INLINE)
+    @nested_leaf
     def motor_rows_lane(s, j, omega_in, dt):
         p0 = s_p * vb + j
         wmin = s[p0 + bk.BP_WMIN * vb]
@@ -315,7 +317,7 @@ def make_accel_lanes(nr: int, vb: int) -> tuple[Any, Any, Any]:
     return spf_lane, acc_lane, motor_rows_lane
 
 
-@numba.njit(**_INLINE)
+@inline_leaf
 def tracking_lane(metrics, b, ms, truth, ref, i, diag, e, e_prev, dt, t0, t1, in_window):
     """true_state_metrics' tracking errors at reference row i, power and energy, the
     steady-state window (``in_window``) and the whole-run trapezoids on [t0, t1] [s] (e_prev
@@ -423,7 +425,19 @@ def lane_arrays(
     ]
 
 
-@numba.njit(**_INLINE)
+@nested_leaf
+def ideal_sensing_init(fresh, stamp, xinit, xhat):
+    """Run start with ideal estimation: what :func:`mfcbench.sensors.stage.sensors_init` and
+    :func:`mfcbench.estimation.stage.estimator_init` leave in fresh, stamp (0) and xhat
+    (= xinit[0:NXH]), without their kernels."""
+    for i in range(NSENS):
+        fresh[i] = 0.0
+        stamp[i] = 0.0
+    for i in range(NXH):
+        xhat[i] = xinit[i]
+
+
+@nested_leaf
 def null_is_zero(null):
     """1 when the null-space basis (n, k) of a mixer is all zeros (no redundant direction:
     a quadrotor, healthy or with weakened rotors), else 0."""
@@ -434,7 +448,7 @@ def null_is_zero(null):
     return 1
 
 
-@numba.njit(**_INLINE)
+@inline_leaf
 def allocation_lane(cmd, pinv, null, theta, lo, hi, omega_cmd, u_applied):
     """:func:`mfcbench.airframe.allocation.allocation_stage` at LEVEL_U for a mixer whose null
     space is all zeros, when the exact solution of eq. (18) is within the limits (the common,

@@ -38,19 +38,21 @@ def kernels_cached(spec: RunSpec | None = None) -> bool:
     first call loads them, in about a second, instead of compiling): the staged loop's and,
     when the vectorised loop takes ``spec`` (None: an X4 run with ideal sensing), that loop's
     kernel of a block of :data:`~mfcbench.sim.layout.VECTOR_BLOCK` lanes for its rotor count
-    (what ``layout="auto"`` flies). The cache does not notice edits in the kernels'
-    callees (``make clean-cache``), so this is a hint for messages and for the decision to warm
-    up, never a guarantee."""
+    and stages (:func:`mfcbench.sim.vector_loop.spec_variant`: what ``layout="auto"`` flies).
+    The cache does not notice edits in the kernels' callees (``make clean-cache``), so this is a
+    hint for messages and for the decision to warm up, never a guarantee."""
     from .loop import fly_run
-    from .vector_loop import _kernel
+    from .vector_loop import _kernel, spec_variant
 
     try:
         if not _indexed(fly_run):
             return False
-        if spec is not None and vector_support(spec) is not None:
+        if spec is None:
+            return _indexed(_kernel(4, VECTOR_BLOCK), closure=True)
+        if vector_support(spec) is not None:
             return True
-        n_rotors = 4 if spec is None else spec.plant.airframe.n_rotors
-        return _indexed(_kernel(n_rotors, VECTOR_BLOCK), closure=True)
+        kernel = _kernel(spec.plant.airframe.n_rotors, VECTOR_BLOCK, *spec_variant(spec))
+        return _indexed(kernel, closure=True)
     except Exception:  # numba internals moved: assume nothing is cached
         return False
 
