@@ -66,11 +66,11 @@ def piece(func: F) -> F:
 
 
 def nested_leaf(func: F) -> F:
-    """A ``leaf_kernel`` made by a kernel factory (a closure over compile-time sizes) and
-    compiled as part of its caller (not cached on its own: the caller's cache entry holds its
-    code): an ordinary call that LLVM inlines where that pays, as :func:`piece`. For the lane
-    helpers of the vectorised loops, whose callers are large: numba's passes cost more than
-    linearly in a function's size."""
+    """A ``leaf_kernel`` compiled only as part of its callers (not cached on its own: the
+    caller's cache entry holds its code), an ordinary call that LLVM inlines where that pays, as
+    :func:`piece`: for the helpers of the vectorised loops (most of them closures over the
+    compile-time rotor count and block size), which inlined at numba IR level would be typed
+    and lowered again inside each caller."""
     options: dict[str, Any] = {"error_model": "numpy", "nogil": True, "_nrt": False}
     return _one_compilation_per_type(numba.njit(**options)(func))
 

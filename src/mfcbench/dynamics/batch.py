@@ -27,6 +27,7 @@ in the scalar kernel).
 
 from __future__ import annotations
 
+import functools
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -151,6 +152,7 @@ def scratch_layout(nr: int) -> tuple[int, int, int, int, int, int, int]:
     return 0, nx, 2 * nx, s_p, s_r, s_c, s_d
 
 
+@functools.cache
 def make_rk4_block(nr: int, vb: int) -> Any:
     """The RK4 step of a block of ``vb`` lanes with ``nr`` rotor slots (both compile-time
     constants), an ordinary call of its caller: ``rk4_block(s, dt)`` over the scratch of
@@ -169,13 +171,15 @@ def make_rk4_block(nr: int, vb: int) -> Any:
     return rk4_block
 
 
+@functools.cache
 def make_rk4_parts(nr: int, vb: int) -> tuple[Any, Any]:
     """The pieces of :func:`make_rk4_block`'s step (ordinary calls of their caller):
     ``rk4_stage(s, dt, st)``, stage st (0-3) of every lane (the right-hand side at xs: after
     stage 0, the ks rows hold k1 = dx/dt at x, as :func:`mfcbench.dynamics.model.derivatives`
     gives it, and xs = x + dt/2 k1), and ``rk4_finish(s, dt)``, the update of x, its projection
     and xs = x. The vectorised closed loop evaluates stage 0 first when it needs the
-    accelerations (specific force, oracle) and goes on with stages 1-3 afterwards."""
+    accelerations (specific force, oracle) and goes on with stages 1-3 afterwards. One pair per
+    (nr, vb) in a process (memoised): each compiled function is compiled once, whoever calls it."""
     nx = NX_BODY + nr
     s_x, s_xs, s_ks, s_p, s_r, s_c, s_d = scratch_layout(nr)
 

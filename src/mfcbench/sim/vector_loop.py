@@ -45,7 +45,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from .._jit import cache_closure, nested_leaf
+from .._jit import cache_closure
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import built_in_command, cascade_init
 from ..control.plugin_config import PluginControllerConfig
@@ -136,144 +136,6 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
     spf_lane, acc_lane, motor_rows_lane = vs.make_accel_lanes(nr, vb)
     ncmd = max(nr, 4)
 
-    @nested_leaf
-    def start_lane(
-        j,
-        b,
-        active,
-        p,
-        rot,
-        x0,
-        opts,
-        null,
-        dist,
-        sp,
-        ep,
-        seeds,
-        lim,
-        mplan,
-        out_metrics,
-        s,
-        lf,
-        li,
-        xl,
-        dxl,
-        truth,
-        rotor,
-        meas,
-        fresh,
-        stamp,
-        xhat,
-        cmd,
-        diag,
-        omega_cmd,
-        omega_in,
-        omega_hold,
-        omega_scratch,
-        u_applied,
-        u_last,
-        cs,
-        cx,
-        buf_y,
-        buf_v,
-        buf_vd,
-        aring,
-        ms,
-        ee,
-        sr,
-        db,
-        rng,
-        ss,
-        ring,
-        es,
-        eb,
-        xinit,
-        cqueue,
-    ):
-        """Lane j of the block at the start of run b (``active``: a run of the batch, else a
-        padded lane that repeats the batch's last run): run_batch's start. Its own kernel
-        (called once per lane and run), so that numba's passes see two functions of half the
-        size instead of one (their cost grows faster than the size)."""
-        nd = db.shape[1]
-        pb = p[b]
-        n = int(pb[ix.P_NROT])
-        x = xl[j]
-        for k in range(nx):
-            x[k] = x0[b, k]
-            dxl[j, k] = 0.0
-        load_params(s, j, pb)
-        load_rotors(s, j, rot[b], n)
-        for k in range(nx):
-            s[(s_x + k) * vb + j] = x[k]
-            s[(s_xs + k) * vb + j] = x[k]
-        lf[j, LF_ACTIVE] = 1.0 if active else 0.0
-        lf[j, LF_FAULTED] = 0.0
-        lf[j, LF_MIX] = 0.0
-        lf[j, LF_ROW] = 0.0
-        lf[j, LF_T1] = 0.0
-        lf[j, LF_DIVERGED] = 0.0
-        ctrl_b = int(lim[b, L_CTRL_STEPS])
-        li[j, vs.LI_CTRL] = ctrl_b
-        li[j, vs.LI_NEXT_CTRL] = 0
-        li[j, vs.LI_SAMPLE] = 0
-        li[j, vs.LI_MEAS] = int(lim[b, L_IDEAL_STEPS])
-        li[j, vs.LI_NEXT_MEAS] = 0
-        li[j, vs.LI_DA] = int(lim[b, L_ACTUATOR_STEPS])
-        li[j, vs.LI_STRIDE] = int(lim[b, L_HIST_STRIDE])
-        li[j, vs.LI_NEXT_HIST] = int(lim[b, L_HIST_STRIDE])
-        li[j, vs.LI_NEV] = int(mplan[b, MP_NEV])
-        li[j, vs.LI_KSS] = int(mplan[b, MP_K_SS])
-        li[j, vs.LI_NROT] = n
-        li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
-        li[j, vs.LI_NULL0] = vs.null_is_zero(null[b, 0])
-        li[j, vs.LI_NULL0 + 1] = vs.null_is_zero(null[b, 1])
-        li[j, vs.LI_SPF] = int(lim[b, L_SPF_STEPS])
-        li[j, vs.LI_NEXT_SPF] = 0
-        li[j, vs.LI_DC] = int(lim[b, L_COMPUTE_STEPS])
-        li[j, vs.LI_FILTER] = 0 if int(ep[b, E_KIND]) == EST_IDEAL else 1
-        li[j, vs.LI_ORACLE] = 1 if int(lim[b, L_NEED]) & NEED_ACC else 0
-        li[j, vs.LI_NOW] = 0
-        rng_seed(rng[j], seeds[b])
-        uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
-        for i in range(nr):
-            omega_in[j, i] = omega_hold[j, i]
-            omega_cmd[j, i] = omega_hold[j, i]
-        actuators_init(omega_hold[j], aring[j])
-        truth[j, :] = 0.0
-        for k in range(nd):
-            db[j, k] = dist[b, 0, k]
-        plant_truth(x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j])
-        # the block's command and disturbance rows at the start (stage 0 of the first
-        # step may be evaluated before the lane loop writes them)
-        for i in range(nr):
-            s[(s_c + i) * vb + j] = omega_in[j, i]
-        for k in range(nd):
-            s[(s_d + k) * vb + j] = db[j, k]
-        meas[j, :] = 0.0
-        for k in range(NXH):
-            xinit[j, k] = truth[j, k] if k < 15 else 0.0
-        if sensing:
-            sensors_init(sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j])
-            estimator_init(ep[b], es[j], eb[j], xinit[j], xhat[j])
-        else:  # what both do for ideal estimation (nothing else reads ss, ring, es, eb)
-            vs.ideal_sensing_init(fresh[j], stamp[j], xinit[j], xhat[j])
-        diag[j, :] = 0.0
-        cmd[j, :] = 0.0
-        cqueue[j, :, :] = 0.0
-        cascade_init(truth[j], uz_hold, opts[b], cs[j], cx[j], buf_y[j], buf_v[j], buf_vd[j])
-        u_applied[j, :] = 0.0
-        u_applied[j, 0] = uz_hold
-        if active:
-            for k in range(NM):
-                out_metrics[b, k] = 0.0
-            out_metrics[b, M_DIVERGED_AT] = np.nan
-        ms[j, :] = 0.0
-        ms[j, MS_EST_T] = -1.0
-        ee[j, :] = 0.0
-        u_last[j, :] = 0.0
-        ms[j, MS_POWER_PREV] = truth[j, T_POWER]
-        sr[j, :, :] = 0.0
-
     @numba.njit(**_LEAF)
     def blocks(
         first,
@@ -357,14 +219,89 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
             nj = min(vb, nb - j0)
             # ---- start of every run of the block (run_batch's start, lane by lane) ---------
             for j in range(vb):
-                start_lane(
-                    j, min(j0 + j, nb - 1), j < nj, p, rot, x0, opts, null,
-                    dist, sp, ep, seeds, lim, mplan, out_metrics, s, lf, li, xl,
-                    dxl, truth, rotor, meas, fresh, stamp, xhat, cmd, diag,
-                    omega_cmd, omega_in, omega_hold, omega_scratch, u_applied,
-                    u_last, cs, cx, buf_y, buf_v, buf_vd, aring, ms, ee, sr, db,
-                    rng, ss, ring, es, eb, xinit, cqueue,
-                )  # fmt: skip
+                b = min(j0 + j, nb - 1)
+                pb = p[b]
+                n = int(pb[ix.P_NROT])
+                x = xl[j]
+                for k in range(nx):
+                    x[k] = x0[b, k]
+                    dxl[j, k] = 0.0
+                load_params(s, j, pb)
+                load_rotors(s, j, rot[b], n)
+                for k in range(nx):
+                    s[(s_x + k) * vb + j] = x[k]
+                    s[(s_xs + k) * vb + j] = x[k]
+                lf[j, LF_ACTIVE] = 1.0 if j < nj else 0.0
+                lf[j, LF_FAULTED] = 0.0
+                lf[j, LF_MIX] = 0.0
+                lf[j, LF_ROW] = 0.0
+                lf[j, LF_T1] = 0.0
+                lf[j, LF_DIVERGED] = 0.0
+                ctrl_b = int(lim[b, L_CTRL_STEPS])
+                li[j, vs.LI_CTRL] = ctrl_b
+                li[j, vs.LI_NEXT_CTRL] = 0
+                li[j, vs.LI_SAMPLE] = 0
+                li[j, vs.LI_MEAS] = int(lim[b, L_IDEAL_STEPS])
+                li[j, vs.LI_NEXT_MEAS] = 0
+                li[j, vs.LI_DA] = int(lim[b, L_ACTUATOR_STEPS])
+                li[j, vs.LI_STRIDE] = int(lim[b, L_HIST_STRIDE])
+                li[j, vs.LI_NEXT_HIST] = int(lim[b, L_HIST_STRIDE])
+                li[j, vs.LI_NEV] = int(mplan[b, MP_NEV])
+                li[j, vs.LI_KSS] = int(mplan[b, MP_K_SS])
+                li[j, vs.LI_NROT] = n
+                li[j, vs.LI_MOTOR] = 1 if int(pb[ix.P_FLAGS]) & ix.EFFECT_MOTOR else 0
+                li[j, vs.LI_NULL0] = vs.null_is_zero(null[b, 0])
+                li[j, vs.LI_NULL0 + 1] = vs.null_is_zero(null[b, 1])
+                li[j, vs.LI_SPF] = int(lim[b, L_SPF_STEPS])
+                li[j, vs.LI_NEXT_SPF] = 0
+                li[j, vs.LI_DC] = int(lim[b, L_COMPUTE_STEPS])
+                li[j, vs.LI_FILTER] = 0 if int(ep[b, E_KIND]) == EST_IDEAL else 1
+                li[j, vs.LI_ORACLE] = 1 if int(lim[b, L_NEED]) & NEED_ACC else 0
+                li[j, vs.LI_NOW] = 0
+                rng_seed(rng[j], seeds[b])
+                uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
+                for i in range(nr):
+                    omega_in[j, i] = omega_hold[j, i]
+                    omega_cmd[j, i] = omega_hold[j, i]
+                actuators_init(omega_hold[j], aring[j])
+                truth[j, :] = 0.0
+                for k in range(nd):
+                    db[j, k] = dist[b, 0, k]
+                plant_truth(
+                    x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j]
+                )
+                # the block's command and disturbance rows at the start (stage 0 of the first
+                # step may be evaluated before the lane loop writes them)
+                for i in range(nr):
+                    s[(s_c + i) * vb + j] = omega_in[j, i]
+                for k in range(nd):
+                    s[(s_d + k) * vb + j] = db[j, k]
+                meas[j, :] = 0.0
+                for k in range(NXH):
+                    xinit[j, k] = truth[j, k] if k < 15 else 0.0
+                if sensing:
+                    sensors_init(sp[b], ss[j], ring[j], meas[j], fresh[j], stamp[j], rng[j])
+                    estimator_init(ep[b], es[j], eb[j], xinit[j], xhat[j])
+                else:  # what both do for ideal estimation (nothing else reads ss, ring, es, eb)
+                    vs.ideal_sensing_init(fresh[j], stamp[j], xinit[j], xhat[j])
+                diag[j, :] = 0.0
+                cmd[j, :] = 0.0
+                cqueue[j, :, :] = 0.0
+                cascade_init(
+                    truth[j], uz_hold, opts[b], cs[j], cx[j], buf_y[j], buf_v[j], buf_vd[j]
+                )
+                u_applied[j, :] = 0.0
+                u_applied[j, 0] = uz_hold
+                if j < nj:
+                    for k in range(NM):
+                        out_metrics[b, k] = 0.0
+                    out_metrics[b, M_DIVERGED_AT] = np.nan
+                ms[j, :] = 0.0
+                ms[j, MS_EST_T] = -1.0
+                ee[j, :] = 0.0
+                u_last[j, :] = 0.0
+                ms[j, MS_POWER_PREV] = truth[j, T_POWER]
+                sr[j, :, :] = 0.0
             nsteps = int(lim[j0, L_NSTEPS])
             dt = lim[j0, L_DT]
             for step in range(nsteps):
