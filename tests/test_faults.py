@@ -63,6 +63,25 @@ def wait_parts(out: Path, n: int, proc: subprocess.Popen[str]) -> None:
     raise AssertionError(f"run ended or stalled before {n} parts: {proc.communicate()}")
 
 
+def finish(proc: subprocess.Popen[str], timeout: float) -> str:
+    """The command's stderr once it and every process holding its pipes have exited; past
+    ``timeout``, a failure naming what still runs (the whole session is killed first, so
+    nothing is left to the next test)."""
+    try:
+        return proc.communicate(timeout=timeout)[1]
+    except subprocess.TimeoutExpired:
+        running = []
+        for p in psutil.process_iter(["pid", "status", "cmdline"]):
+            try:
+                if os.getsid(p.pid) == proc.pid:
+                    running.append(f"{p.pid} {p.info['status']} {' '.join(p.info['cmdline'])}")
+            except (ProcessLookupError, PermissionError):
+                continue
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail(f"still running {timeout:g} s after the signal: {running}")
+
+
 def workers_of(proc: subprocess.Popen[str]) -> list[psutil.Process]:
     return psutil.Process(proc.pid).children(recursive=True)
 
@@ -88,7 +107,7 @@ def test_ctrl_c_exits_130_fast_without_worker_tracebacks_and_resume_completes(
     assert kids
     t0 = time.time()
     os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C in a terminal signals the whole group
-    _, err = proc.communicate(timeout=60)
+    err = finish(proc, 60)
     assert proc.returncode == 130, err
     assert time.time() - t0 < 10
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
@@ -119,7 +138,7 @@ def test_ctrl_c_on_a_threads_run_exits_130_and_resume_completes(
     wait_parts(out, 2, proc)
     t0 = time.time()
     os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    err = finish(proc, 60)
     assert proc.returncode == 130, err
     assert time.time() - t0 < 10
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
@@ -139,7 +158,7 @@ def test_ctrl_c_on_a_dask_run_prints_no_worker_traceback(tmp_path: Path) -> None
     wait_parts(out, 2, proc)
     kids = workers_of(proc)
     os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    err = finish(proc, 120)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err
     assert [x for x in err.splitlines() if x.strip()][-1].startswith("error: interrupted")
@@ -155,7 +174,7 @@ def test_killing_the_command_leaves_no_worker_behind(sig: signal.Signals, tmp_pa
     kids = workers_of(proc)
     assert len(kids) >= 2
     os.kill(proc.pid, sig)  # the command alone, as a batch system or an OOM killer does
-    _, err = proc.communicate(timeout=60)
+    err = finish(proc, 60)
     assert proc.returncode == (-9 if sig == signal.SIGKILL else 130), err
     assert "Traceback" not in err
     assert not alive(kids), "orphan workers"
@@ -167,7 +186,7 @@ def test_a_killed_worker_is_replaced_and_the_run_completes(reference: Path, tmp_
     wait_parts(out, 1, proc)
     victim = next(p for p in workers_of(proc) if "resource_tracker" not in " ".join(p.cmdline()))
     victim.kill()
-    _, err = proc.communicate(timeout=300)
+    err = finish(proc, 300)
     assert proc.returncode == 0, err
     assert (out / "metrics.csv").read_bytes() == (reference / "metrics.csv").read_bytes()
 
