@@ -7,10 +7,23 @@ import math
 from ._jit import inline_leaf, leaf_kernel
 
 
+_TWO_PI = 2.0 * math.pi
+
+
 @inline_leaf
 def wrap_angle(a):
-    """Angle wrapped into [-pi, pi) [rad]."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+    """Angle wrapped into [-pi, pi) [rad]: (a + pi) mod 2 pi - pi with Python's float modulo,
+    bit for bit, without the library fmod call in the common case: for a + pi in [-2 pi, 2 pi)
+    the modulo is a + pi or a + pi + 2 pi (fmod is exact there and Python's modulo adds the
+    divisor to a negative remainder); elsewhere the modulo itself."""
+    x = a + math.pi
+    if x >= 0.0 and x < _TWO_PI:
+        m = x
+    elif x < 0.0 and x >= -_TWO_PI:
+        m = x + _TWO_PI
+    else:
+        m = x % _TWO_PI
+    return m - math.pi
 
 
 @inline_leaf
@@ -29,6 +42,21 @@ def attitude_error_angle(phi_a, theta_a, psi_a, phi_b, theta_b, psi_b):
     2 atan2(|v|, |w|) of the quaternion q_a^* q_b, q = q_z(psi) q_y(theta) q_x(phi)."""
     w1, x1, y1, z1 = _quat(phi_a, theta_a, psi_a)
     w2, x2, y2, z2 = _quat(phi_b, theta_b, psi_b)
+    return _relative_angle(w1, x1, y1, z1, w2, x2, y2, z2)
+
+
+@leaf_kernel
+def attitude_error_angle_equal(phi, theta, psi):
+    """:func:`attitude_error_angle` of two attitudes with equal angles, bit for bit, from one
+    quaternion (half the trigonometric calls). Angles equal as values (+0.0 == -0.0) give
+    quaternions equal up to the sign of zero components, and the result depends on those only
+    through squares and abs: the same number. Not zero in general (rounding in q_a^* q_b)."""
+    w, x, y, z = _quat(phi, theta, psi)
+    return _relative_angle(w, x, y, z, w, x, y, z)
+
+
+@inline_leaf
+def _relative_angle(w1, x1, y1, z1, w2, x2, y2, z2):
     # conj(q1) * q2
     w = w1 * w2 + x1 * x2 + y1 * y2 + z1 * z2
     x = w1 * x2 - x1 * w2 - y1 * z2 + z1 * y2

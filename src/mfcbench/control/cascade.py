@@ -169,7 +169,7 @@ def _window_state(g, ob, cx, nw):
     return algebraic and count >= nw_run, min(count, nw_run)
 
 
-@leaf_kernel
+@inline_leaf
 def _attitude_loop(
     kind,
     g,
@@ -216,62 +216,51 @@ def _attitude_loop(
         cs[ch, S_REF_PREV] += dtc * cs[ch, S_REF_D]
     for ch in (CH_PHI, CH_THETA, CH_PSI):
         _fill_estimates(est, ready, ch, alg_w, buf_y, buf_v, buf_vd, nbuf)
+        # the channel's output, rate, oracle acceleration, reference and its derivatives,
+        # Fbar from the gyroscopic coupling and beta = 1 / I (eq. 19)
         if ch == CH_PHI:
-            cmd[1] = channel_step(
-                kind,
-                ch,
-                g,
-                cs,
-                est,
-                xhat[XH_EUL],
-                dphi,
-                xhat[XH_EUL_ACC],
-                cs[ch, S_REF_PREV],
-                cs[ch, S_REF_D],
-                cs[ch, S_REF_DD],
-                (iy_n - iz_n) / ix_n * dth * dpsi,
-                1.0 / ix_n,
-                dtc,
-                0.0,
-            )
+            y = xhat[XH_EUL]
+            yd = dphi
+            r = cs[ch, S_REF_PREV]
+            rd = cs[ch, S_REF_D]
+            rdd = cs[ch, S_REF_DD]
+            fbar = (iy_n - iz_n) / ix_n * dth * dpsi
+            beta = 1.0 / ix_n
         elif ch == CH_THETA:
-            cmd[2] = channel_step(
-                kind,
-                ch,
-                g,
-                cs,
-                est,
-                xhat[XH_EUL + 1],
-                dth,
-                xhat[XH_EUL_ACC + 1],
-                cs[ch, S_REF_PREV],
-                cs[ch, S_REF_D],
-                cs[ch, S_REF_DD],
-                (iz_n - ix_n) / iy_n * dphi * dpsi,
-                1.0 / iy_n,
-                dtc,
-                0.0,
-            )
+            y = xhat[XH_EUL + 1]
+            yd = dth
+            r = cs[ch, S_REF_PREV]
+            rd = cs[ch, S_REF_D]
+            rdd = cs[ch, S_REF_DD]
+            fbar = (iz_n - ix_n) / iy_n * dphi * dpsi
+            beta = 1.0 / iy_n
         else:
             # yaw error wrapped so that the vehicle turns the short way
-            yaw_meas = psi_r - wrap_angle(psi_r - xhat[XH_EUL + 2])
-            cmd[3] = channel_step(
-                kind,
-                ch,
-                g,
-                cs,
-                est,
-                yaw_meas,
-                dpsi,
-                xhat[XH_EUL_ACC + 2],
-                psi_r,
-                psi_rd,
-                psi_rdd,
-                (ix_n - iy_n) / iz_n * dphi * dth,
-                1.0 / iz_n,
-                dtc,
-                0.0,
-            )
+            y = psi_r - wrap_angle(psi_r - xhat[XH_EUL + 2])
+            yd = dpsi
+            r = psi_r
+            rd = psi_rd
+            rdd = psi_rdd
+            fbar = (ix_n - iy_n) / iz_n * dphi * dth
+            beta = 1.0 / iz_n
+        # one call site: channel_step is inlined once (compile time), not once per channel
+        cmd[ch - 2] = channel_step(
+            kind,
+            ch,
+            g,
+            cs,
+            est,
+            y,
+            yd,
+            xhat[XH_EUL_ACC + ch - CH_PHI],
+            r,
+            rd,
+            rdd,
+            fbar,
+            beta,
+            dtc,
+            0.0,
+        )
 
 
 @inline_leaf
@@ -334,19 +323,36 @@ def cascade_step(
             cs[ch, S_YD_PREV] = yd
     ready, nbuf = _window_state(g, ob, cx, nw)
 
-    # ---- z channel ------------------------------------------------------------------------
+    # ---- z channel, then the x, y channels (virtual inputs, eq. 20, beta = u_z / m) -------
     beta_z = math.cos(xhat[XH_EUL]) * math.cos(xhat[XH_EUL + 1]) / m_nom
-    _fill_estimates(est, ready, CH_Z, alg_w, buf_y, buf_v, buf_vd, nbuf)
-    uz = _position_channel(kind, CH_Z, g, cs, est, xhat, ref, i, -g_n, beta_z, dtc, g_n)
-    uz_c = min(max(uz, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
-    clipped = uz_c != uz
-    cs[CH_Z, S_U_PREV] = uz_c
-    # ---- x, y channels (virtual inputs, eq. 20) ---------------------------------------------
-    beta_xy = uz_c / m_nom
-    _fill_estimates(est, ready, CH_X, alg_w, buf_y, buf_v, buf_vd, nbuf)
-    ux = _position_channel(kind, CH_X, g, cs, est, xhat, ref, i, 0.0, beta_xy, dtc, 0.0)
-    _fill_estimates(est, ready, CH_Y, alg_w, buf_y, buf_v, buf_vd, nbuf)
-    uy = _position_channel(kind, CH_Y, g, cs, est, xhat, ref, i, 0.0, beta_xy, dtc, 0.0)
+    uz = 0.0
+    uz_c = 0.0
+    clipped = False
+    beta_xy = 0.0
+    ux = 0.0
+    uy = 0.0
+    for ch in (CH_Z, CH_X, CH_Y):
+        if ch == CH_Z:
+            fbar = -g_n
+            beta = beta_z
+            g_ff = g_n
+        else:
+            fbar = 0.0
+            beta = beta_xy
+            g_ff = 0.0
+        _fill_estimates(est, ready, ch, alg_w, buf_y, buf_v, buf_vd, nbuf)
+        # one call site: channel_step is inlined once (compile time), not once per channel
+        u = _position_channel(kind, ch, g, cs, est, xhat, ref, i, fbar, beta, dtc, g_ff)
+        if ch == CH_Z:
+            uz = u
+            uz_c = min(max(uz, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
+            clipped = uz_c != uz
+            cs[CH_Z, S_U_PREV] = uz_c
+            beta_xy = uz_c / m_nom
+        elif ch == CH_X:
+            ux = u
+        else:
+            uy = u
     # ---- desired angles, eq. (21), tilt limit -----------------------------------------------
     psi_r = ref[i, REF_YAW]
     spr = math.sin(psi_r)

@@ -110,7 +110,7 @@ def algebraic_estimate(ch, wy, wv, buf_yd, buf_v, nbuf):
     return f
 
 
-@leaf_kernel
+@inline_leaf
 def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, dt, g_ff):
     """Advance channel ``ch`` by one controller sample and return its input u_q.
 

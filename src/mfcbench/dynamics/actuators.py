@@ -10,7 +10,7 @@ not here: it is the first-order motor state of the plant (RK4-integrated).
 
 from __future__ import annotations
 
-from .._jit import inline_leaf, leaf_kernel
+from .._jit import inline_leaf
 from .indices import P_NROT, P_OMEGA_MAX, P_OMEGA_MIN
 
 __all__ = ["actuators_init", "actuators_stage"]
@@ -24,9 +24,10 @@ def actuators_init(omega_hold, ring):
             ring[r, i] = omega_hold[i]
 
 
-@leaf_kernel
+@inline_leaf
 def actuators_stage(step, delay, omega_cmd, p, ring, omega_in):
-    """omega_in = clip(omega_cmd of step - delay). ring: (>= delay + 1, nmax) delay line."""
+    """omega_in = clip(omega_cmd of step - delay). ring: (>= delay + 1, nmax) delay line.
+    Inlined into the loops (called every step for every run: the call cost more than it)."""
     n = int(p[P_NROT])
     lo = p[P_OMEGA_MIN]
     hi = p[P_OMEGA_MAX]
