@@ -306,12 +306,13 @@ def cascade_step(
     cs[CH_Y, S_U_MEAS] = uy_now
     # ---- algebraic estimator windows --------------------------------------------------------
     count = int(cx[0])
-    for ch in range(6):
-        yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
-        v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
-        _push(buf_y, ch, count, yd, nw_run)
-        _push(buf_v, ch, count, v, nw_run)
-        _push(buf_vd, ch, count, v + cs[ch, S_FBAR_PREV], nw_run)
+    if algebraic:  # the windows are read by the algebraic estimator only
+        for ch in range(6):
+            yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
+            v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
+            _push(buf_y, ch, count, yd, nw_run)
+            _push(buf_v, ch, count, v, nw_run)
+            _push(buf_vd, ch, count, v + cs[ch, S_FBAR_PREV], nw_run)
     cx[0] = count + 1.0
     if j == 0:
         # observers start on the first estimate (no start-up transient)
