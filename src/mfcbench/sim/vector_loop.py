@@ -97,6 +97,7 @@ from .contracts import (
     L_T_FAULT,
     LEVEL_U,
     NEED_ACC,
+    NEED_EUL_RATE,
     NXH,
     S_POS,
     T_EUL,
@@ -257,6 +258,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                 li[j, vs.LI_DC] = int(lim[b, L_COMPUTE_STEPS])
                 li[j, vs.LI_FILTER] = 0 if int(ep[b, E_KIND]) == EST_IDEAL else 1
                 li[j, vs.LI_ORACLE] = 1 if int(lim[b, L_NEED]) & NEED_ACC else 0
+                li[j, vs.LI_RATES] = 1 if int(lim[b, L_NEED]) & (NEED_ACC | NEED_EUL_RATE) else 0
                 li[j, vs.LI_NOW] = 0
                 rng_seed(rng[j], seeds[b])
                 uz_hold = plant_held_thrust(x, pb, rot[b], omega_hold[j])
@@ -542,7 +544,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                     tj = truth[j]
                     finite = truth_lane(
                         s, j, li[j, vs.LI_NROT], li[j, vs.LI_MOTOR] == 1, rot_b, omega_in[j], tj,
-                        rotor[j],
+                        rotor[j], li[j, vs.LI_RATES] == 1,
                     )  # fmt: skip
                     ref = refs[ref_id[b]]
                     ej = e[j]

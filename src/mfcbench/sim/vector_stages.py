@@ -128,7 +128,8 @@ LI_DC = 16  # controller compute delay [steps]
 LI_FILTER = 17  # 1 with realistic sensors and a filter estimator, 0 with estimation: ideal
 LI_ORACLE = 18  # 1 with the exact (oracle) differentiator
 LI_NOW = 19  # this step's events: NOW_SAMPLE | NOW_SPF | NOW_ACC
-NLI = 20
+LI_RATES = 20  # 1 when a stage reads the true Euler rates (NEED_EUL_RATE, or the oracle)
+NLI = 21
 
 NOW_SAMPLE = 1  # a controller sample
 NOW_SPF = 2  # the specific force for the IMU
@@ -209,15 +210,19 @@ def make_loaders(nr: int, vb: int) -> tuple[Any, Any]:
 
 
 def make_truth_lane(nr: int, vb: int) -> Any:
-    """``truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor) -> finite``: plant_truth of
-    the full model for lane j of the block scratch s (state rows at ``s_x``): truth (NT,) slots
-    T_POS .. T_SPF and T_POWER [W], rotor (nr,) the rotor speeds that act [rad/s]; False when
-    the state holds a non-finite value."""
+    """``truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor, rates) -> finite``:
+    plant_truth of the full model for lane j of the block scratch s (state rows at ``s_x``):
+    truth (NT,) slots T_POS .. T_SPF and T_POWER [W], rotor (nr,) the rotor speeds that act
+    [rad/s]; False when the state holds a non-finite value. The Euler rates T_EUL_RATE (eq. 3)
+    only when ``rates``: no stage of the vectorised loop reads them but the oracle's Euler
+    accelerations (the ideal estimate, the sensors, metrics and history do not), and without a
+    reader they are two sine-cosine pairs per step for nothing (they keep the run start's
+    values)."""
     s_x = bk.scratch_layout(nr)[0]
     nx = ix.NX_BODY + nr
 
     @inline_leaf
-    def truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor):
+    def truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor, rates):
         q = s_x * vb + j
         for k in range(3):
             truth[T_POS + k] = s[q + (ix.X_POS + k) * vb]
@@ -229,10 +234,13 @@ def make_truth_lane(nr: int, vb: int) -> Any:
             s[q + (ix.X_QUAT + 2) * vb],
             s[q + (ix.X_QUAT + 3) * vb],
         )
-        d1, d2, d3 = euler_rates(phi, theta, truth[T_RATE], truth[T_RATE + 1], truth[T_RATE + 2])
-        truth[T_EUL_RATE] = d1
-        truth[T_EUL_RATE + 1] = d2
-        truth[T_EUL_RATE + 2] = d3
+        if rates:
+            d1, d2, d3 = euler_rates(
+                phi, theta, truth[T_RATE], truth[T_RATE + 1], truth[T_RATE + 2]
+            )
+            truth[T_EUL_RATE] = d1
+            truth[T_EUL_RATE + 1] = d2
+            truth[T_EUL_RATE + 2] = d3
         truth[T_EUL] = phi
         truth[T_EUL + 1] = theta
         truth[T_EUL + 2] = psi
