@@ -1,8 +1,9 @@
 """Lane stages of the vectorised loop (mfcbench.sim.vector_stages) against the staged loop's
 functions: the yaw wraps without the library modulo (the lane stage's, the angles module's) give
-Python's float modulo bit for bit, at the branch edges, far from them and for non-finite input; the unsaturated allocation gives the
-allocation stage's rotor speeds and inputs bit for bit where it applies; the attitude error of
-two equal attitudes from one quaternion is the two-quaternion error's number."""
+Python's float modulo bit for bit, at the branch edges, far from them and for non-finite input;
+the unsaturated allocation gives the allocation stage's rotor speeds and inputs bit for bit
+where it applies; the attitude error of two equal attitudes from one quaternion is the
+two-quaternion error's number."""
 
 from __future__ import annotations
 

@@ -6,7 +6,6 @@ import math
 
 from ._jit import inline_leaf, leaf_kernel
 
-
 _TWO_PI = 2.0 * math.pi
 
 
