@@ -25,7 +25,8 @@ T_POS = 0  # position in R_E [m]
 T_VEL = 3  # velocity in R_E [m/s]
 T_EUL = 6  # phi, theta, psi [rad], eq. (1)
 T_RATE = 9  # body rates p, q, r [rad/s] (eq. 19 model: the Euler rates, approximation 11)
-T_EUL_RATE = 12  # phi', theta', psi' [rad/s], eq. (3)
+T_EUL_RATE = 12  # phi', theta', psi' [rad/s], eq. (3); the vectorised loop refreshes them after a
+# step only under NEED_EUL_RATE or NEED_ACC (its only reader: the oracle's Euler accelerations)
 T_SPF = 15  # specific force in R_B [m/s^2] = R^T (a + g e3); filled on request (NEED_SPF)
 T_ACC = 18  # acceleration in R_E [m/s^2]; filled on request (NEED_ACC, oracle only)
 T_EUL_ACC = 21  # phi'', theta'', psi'' [rad/s^2]; filled on request (NEED_ACC, oracle only)
@@ -33,7 +34,7 @@ T_POWER = 24  # mechanical rotor power sum Q_i Omega_i [W]
 NT = 25
 
 # what the plant stage fills beyond position, velocity, attitude, rates and power (bit set)
-NEED_EUL_RATE = 1
+NEED_EUL_RATE = 1  # a stage reads truth[T_EUL_RATE] after each step
 NEED_SPF = 2
 NEED_ACC = 4
 
