@@ -5,7 +5,7 @@ Prints the compilations (how many, of how many functions, how many with literal 
 the CPU time inside LLVM (``numba:llvm_lock``, outermost), and the functions with the largest
 self time (their own compilation, nested callee compilations subtracted).
 
-    python benchmarks/compile_profile.py [--top N]
+    python benchmarks/compile_profile.py [--top N] [--layout auto|staged|vector]
 """
 
 from __future__ import annotations
@@ -47,18 +47,23 @@ for kind in ("numba:compile", "numba:llvm_lock"):
 import bench_study
 from mfcbench.sim.batch import simulate_runs
 
-simulate_runs(bench_study.specs(0.5), threads=1)
+simulate_runs(bench_study.specs(0.5), threads=1, layout=sys.argv[1])
 json.dump(recs, sys.stdout)
 """
 
 
-def profile() -> list[tuple[str, str, float, float, int]]:
-    """The event records of a cold first call, in a fresh interpreter with an empty cache."""
+def profile(layout: str = "auto") -> list[tuple[str, str, float, float, int]]:
+    """The event records of a cold first call (``layout`` of simulate_runs), in a fresh
+    interpreter with an empty cache."""
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache, "NUMBA_NUM_THREADS": "1"}
         env["PYTHONPATH"] = os.pathsep.join([HERE, env.get("PYTHONPATH", "")])
         out = subprocess.run(
-            [sys.executable, "-c", _CHILD], env=env, check=True, capture_output=True, text=True
+            [sys.executable, "-c", _CHILD, layout],
+            env=env,
+            check=True,
+            capture_output=True,
+            text=True,
         )
     return [tuple(r) for r in json.loads(out.stdout)]  # type: ignore[misc]
 
@@ -98,4 +103,6 @@ def summary(recs: list[Any], top: int) -> str:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--top", type=int, default=20)
-    print(summary(profile(), parser.parse_args().top))
+    parser.add_argument("--layout", choices=("auto", "staged", "vector"), default="auto")
+    args = parser.parse_args()
+    print(summary(profile(args.layout), args.top))

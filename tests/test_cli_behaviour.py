@@ -190,14 +190,15 @@ def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.Mo
     index elsewhere and empty), although the other closure kernels share that index file."""
     from mfcbench.scenario import build_spec, load_scenario, plan_tasks
     from mfcbench.sim.layout import VECTOR_BLOCK
-    from mfcbench.sim.loop import fly_run
+    from mfcbench.sim.loop import fly_kernel
     from mfcbench.sim.vector_loop import _kernel, spec_variant
-    from mfcbench.sim.warmup import kernels_cached, warm_up
+    from mfcbench.sim.warmup import _variants, kernels_cached, warm_up
 
     scenario = load_scenario(MC)
     spec = build_spec(scenario, plan_tasks(scenario)[0])
     warm_up(spec)
     assert kernels_cached(spec)
+    fly_run = fly_kernel(*_variants([spec])[0][0])
     with monkeypatch.context() as m:
         m.setattr(fly_run._cache._cache_file, "_index_path", str(tmp_path / "none.nbi"))
         assert not kernels_cached(spec)

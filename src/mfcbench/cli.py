@@ -226,6 +226,34 @@ def validate(
     typer.echo(f"size: {size.describe()}")
 
 
+@app.command("warm-up")
+def warm_up(
+    scenario: Annotated[
+        Path | None,
+        typer.Argument(help="Scenario YAML file (default: an X4 with ideal sensing and an EKF)."),
+    ] = None,
+) -> None:
+    """Compile the closed-loop kernels that the scenario's runs need, once per machine (numba
+    caches them; later runs and their workers load them): for cluster nodes and CI images."""
+    from .run.warm import WarmedUp, warm_up_scenario
+    from .scenario import ScenarioError, load_scenario
+
+    scn = None
+    if scenario is not None:
+        try:
+            scn = load_scenario(scenario)
+        except ScenarioError as exc:
+            raise fail(str(exc)) from None
+        _compile_plugins(scenario, scn)
+
+    def said(w: WarmedUp) -> None:
+        how = "loaded from the cache" if w.cached else "compiled"
+        typer.echo(f"{how} in {w.seconds:.1f} s: {'; '.join(w.kernels)}")
+
+    done = warm_up_scenario(scn, progress=said)
+    typer.echo(f"{len(done)} warm-up(s), {sum(w.seconds for w in done):.1f} s")
+
+
 def _compile_plugins(path: Path, scn: Any) -> None:
     """Compile the scenario's plug-in controllers (exit 2 naming the first that fails)."""
     from .control.registry import PluginError, compile_plugin

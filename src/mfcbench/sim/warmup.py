@@ -1,73 +1,164 @@
-"""Compile the closed-loop kernels once, in this process, before any worker starts.
+"""Compile the closed-loop kernels once, before any worker starts.
 
 numba compiles a kernel on its first call and stores the machine code in its on-disk cache
 (``cache=True``); every later process loads it from there. Worker processes started on a
 machine whose cache is empty would each compile everything again, at the same time: the
 runner calls :func:`warm_up` first, so that the workers find the cache filled.
+
+Both loops' kernels are built in variants that leave out the stages no run of a batch has
+(:func:`mfcbench.sim.loop.fly_variant`, :func:`mfcbench.sim.vector_loop.batch_variant`): a
+warm-up compiles the variants of the runs it is given.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import multiprocessing
+import os
 import warnings
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from .._jit import closure_digest
+from ..control.plugin_config import PluginControllerConfig
 from .batch import RunSpec, simulate_runs
 from .layout import VECTOR_BLOCK
 from .vector_loop import vector_support
 
-__all__ = ["COMPILING_MESSAGE", "kernels_cached", "warm_up"]
+__all__ = ["COMPILING_MESSAGE", "kernel_names", "kernels_cached", "warm_up"]
 
 #: What a progress display says while the kernels compile.
 COMPILING_MESSAGE = "compiling kernels (first run on this machine, cached afterwards)"
 
 
-def _indexed(dispatcher: Any, closure: bool = False) -> bool:
-    """True when numba's cache index of ``dispatcher`` has an entry (a closure kernel: an entry
-    of this very closure, :func:`mfcbench._jit.closure_digest`)."""
+def _indexed(dispatcher: Any) -> bool:
+    """True when numba's cache index of the closure kernel ``dispatcher`` has an entry of this
+    very closure (:func:`mfcbench._jit.closure_digest`)."""
     index = dispatcher._cache._cache_file._load_index()
-    if not closure:
-        return bool(index)
     digest = closure_digest(dispatcher.py_func)
     return any(key[2] == digest for key in index)
 
 
-def kernels_cached(spec: RunSpec | None = None) -> bool:
-    """True when numba's cache holds the closed-loop kernels for their current source (then the
-    first call loads them, in about a second, instead of compiling): the staged loop's and,
-    when the vectorised loop takes ``spec`` (None: an X4 run with ideal sensing), that loop's
-    kernel of a block of :data:`~mfcbench.sim.layout.VECTOR_BLOCK` lanes for its rotor count
-    and stages (:func:`mfcbench.sim.vector_loop.spec_variant`: what ``layout="auto"`` flies).
-    The cache does not notice edits in the kernels' callees (``make clean-cache``), so this is a
-    hint for messages and for the decision to warm up, never a guarantee."""
-    from .loop import fly_run
-    from .vector_loop import _kernel, spec_variant
+def _as_list(specs: RunSpec | Sequence[RunSpec] | None) -> list[RunSpec] | None:
+    if specs is None or isinstance(specs, RunSpec):
+        return None if specs is None else [specs]
+    return list(specs)
 
+
+def _variants(
+    specs: list[RunSpec],
+) -> tuple[list[tuple[bool, bool, bool]], tuple[int, bool, bool] | None]:
+    """For ``specs`` flown as one batch: the staged loop's variants
+    (:func:`mfcbench.sim.loop.fly_kernel`; one per kernel call: the loop flies built-in laws
+    and each plug-in apart) and, when the vectorised loop takes some of the runs, its (rotor
+    slots, sensing, oracle). A stage is in when any run of the call has it."""
+    from .vector_loop import spec_variant
+
+    calls: dict[str, list[bool]] = {}
+    for s in specs:
+        c = s.controller
+        entry = c.entry if isinstance(c, PluginControllerConfig) else ""
+        v = calls.setdefault(entry, [False, False, bool(entry)])
+        sensing, oracle = spec_variant(s)
+        v[0] |= sensing
+        v[1] |= oracle
+    fly = [(v[0], v[1], v[2]) for v in calls.values()]
+    vec = [s for s in specs if vector_support(s) is None]
+    if not vec:
+        return fly, None
+    nr = max(s.plant.airframe.n_rotors for s in vec)
+    return fly, (nr, any(spec_variant(s)[0] for s in vec), any(spec_variant(s)[1] for s in vec))
+
+
+def _stages(sensing: bool, oracle: bool) -> str:
+    parts = ["sensors + filter" if sensing else "ideal sensing"] + (["oracle"] if oracle else [])
+    return ", ".join(parts)
+
+
+def kernel_names(specs: RunSpec | Sequence[RunSpec]) -> list[str]:
+    """What :func:`warm_up` of ``specs`` compiles (or loads), one name per kernel."""
+    fly, vec = _variants(_as_list(specs) or [])
+    names = [f"staged loop ({_stages(*f[:2])}{', plug-in' if f[2] else ''})" for f in fly]
+    if vec is not None:
+        names.append(f"vectorised loop ({vec[0]} rotors, {_stages(*vec[1:])})")
+    return names
+
+
+def kernels_cached(spec: RunSpec | Sequence[RunSpec] | None = None) -> bool:
+    """True when numba's cache holds the closed-loop kernels that runs like ``spec`` need (a
+    spec or a batch of them; None: an X4 run with ideal sensing), for their current source
+    (then the first call loads them, in about a second, instead of compiling): the staged
+    loop's variant (:func:`mfcbench.sim.loop.fly_variant`) and, when the vectorised loop takes
+    the runs, its kernel of a block of :data:`~mfcbench.sim.layout.VECTOR_BLOCK` lanes for their
+    rotor count and stages (:func:`mfcbench.sim.vector_loop.spec_variant`: what ``layout="auto"``
+    flies). The cache does not notice edits in the kernels' callees (``make clean-cache``), so
+    this is a hint for messages and for the decision to warm up, never a guarantee."""
+    from .loop import fly_kernel
+    from .vector_loop import _kernel
+
+    specs = _as_list(spec)
     try:
-        if not _indexed(fly_run):
+        if specs is None:
+            fly, vec = [(False, False, False)], (4, False, False)
+        else:
+            fly, vec = _variants(specs)
+        if not all(_indexed(fly_kernel(*f)) for f in fly):
             return False
-        if spec is None:
-            return _indexed(_kernel(4, VECTOR_BLOCK), closure=True)
-        if vector_support(spec) is not None:
-            return True
-        kernel = _kernel(spec.plant.airframe.n_rotors, VECTOR_BLOCK, *spec_variant(spec))
-        return _indexed(kernel, closure=True)
+        return vec is None or _indexed(_kernel(vec[0], VECTOR_BLOCK, *vec[1:]))
     except Exception:  # numba internals moved: assume nothing is cached
         return False
 
 
-def warm_up(spec: RunSpec) -> None:
-    """Compile (or load) every kernel a run of ``spec``'s kind calls, by flying it for twenty
-    controller periods: the kernel's argument types do not depend on the run's length. Both
-    loops when the vectorised loop takes the run (simulate_runs routes a scenario's runs to
-    either, :mod:`mfcbench.sim.layout`)."""
-    short = dataclasses.replace(
-        spec, duration_s=min(spec.duration_s, 20 * spec.controller.dt_s), steady_state_from_s=None
-    )
+def _short(specs: list[RunSpec]) -> list[RunSpec]:
+    """The runs cut to twenty controller periods of the slowest controller (one length for
+    all, so that they fly as one batch): a kernel's argument types do not depend on it."""
+    duration = min(min(s.duration_s for s in specs), max(20 * s.controller.dt_s for s in specs))
+    return [dataclasses.replace(s, duration_s=duration, steady_state_from_s=None) for s in specs]
+
+
+def _fly(specs: list[RunSpec], loops: tuple[str, ...] = ("staged", "vector")) -> None:
+    """Fly ``specs`` (short) as one batch in the staged loop and, those that it takes, in the
+    vectorised loop's blocks of VECTOR_BLOCK lanes (one thread: one kernel call, one variant)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        simulate_runs([short], layout="staged")
-        if vector_support(short) is None:
-            # a block: the vectorised loop's kernel of layout="auto"
-            simulate_runs([short] * VECTOR_BLOCK, layout="vector")
+        if "staged" in loops:
+            simulate_runs(specs, layout="staged", threads=1)
+        vec = [s for s in specs if vector_support(s) is None]
+        if vec and "vector" in loops:
+            simulate_runs((vec * VECTOR_BLOCK)[: max(len(vec), VECTOR_BLOCK)], layout="vector",
+                          threads=1)  # fmt: skip
+
+
+def _compile_apart(specs: list[RunSpec]) -> None:
+    """Compile the staged and the vectorised loop's kernels at the same time, in two worker
+    processes of this environment (hence this NUMBA_CACHE_DIR): each writes its kernels to the
+    cache. Raises what a worker raised (a crashed worker: BrokenProcessPool)."""
+    ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
+    with ProcessPoolExecutor(2, mp_context=ctx) as pool:
+        jobs = [pool.submit(_fly, specs, (loop,)) for loop in ("staged", "vector")]
+        for job in jobs:
+            job.result()
+
+
+def warm_up(spec: RunSpec | Sequence[RunSpec], *, parallel: bool | None = None) -> None:
+    """Compile (or load) every kernel that runs like ``spec`` (a spec, or runs that fly as one
+    batch: each stage is in when any run has it) call, by flying them for twenty controller
+    periods: both loops when the vectorised loop takes the runs (simulate_runs routes a
+    scenario's runs to either, :mod:`mfcbench.sim.layout`). ``parallel`` (None: when the cache
+    lacks them, both loops are needed and the machine has more than one core): compile the two
+    loops' kernels in two worker processes at the same time, then load them here; a failure
+    there leaves the compilation to this process."""
+    specs = _short(_as_list(spec) or [])
+    if parallel is None:
+        parallel = (
+            (os.cpu_count() or 1) > 1
+            and _variants(specs)[1] is not None
+            and not kernels_cached(specs)
+        )
+    if parallel:
+        try:
+            _compile_apart(specs)
+        except Exception:  # a worker failed or died: whatever is missing compiles here
+            pass
+    _fly(specs)
