@@ -208,6 +208,30 @@ def test_kernels_cached_reads_numba_index(tmp_path: Path, monkeypatch: pytest.Mo
     assert not kernels_cached(spec)
 
 
+def test_warm_up_compiles_the_scenarios_kernels_once(tmp_path: Path) -> None:
+    """`mfcbench warm-up FILE` names the kernels of the file's runs (one case of an X4 with
+    ideal sensing: the staged loop's and the vectorised loop's variants without the sensor and
+    oracle stages), leaves them in the cache; a missing file is a one-line error, exit 2."""
+    from mfcbench.scenario import build_spec, load_scenario, plan_tasks
+    from mfcbench.sim.warmup import kernels_cached
+
+    code, out, err = cli("warm-up", MC)
+    assert code == 0, err
+    lines = out.splitlines()
+    assert len(lines) == 2, out
+    assert lines[0].endswith(
+        ": staged loop (ideal sensing); vectorised loop (4 rotors, ideal sensing)"
+    )
+    assert lines[1].startswith("1 warm-up(s), ")
+    scenario = load_scenario(MC)
+    assert kernels_cached([build_spec(scenario, t) for t in plan_tasks(scenario)])
+    code, out, _ = cli("warm-up", MC)  # the second time: from the cache
+    assert code == 0 and out.startswith("loaded from the cache in "), out
+    code, out, err = cli("warm-up", tmp_path / "none.yaml")
+    assert code == 2 and out == ""
+    assert err.startswith("error: ") and "none.yaml" in err and len(err.splitlines()) == 1, err
+
+
 def test_module_entry_point_runs() -> None:
     res = subprocess.run(
         [sys.executable, "-m", "mfcbench.cli", "--version"], capture_output=True, text=True

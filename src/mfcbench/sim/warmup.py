@@ -13,11 +13,8 @@ warm-up compiles the variants of the runs it is given.
 from __future__ import annotations
 
 import dataclasses
-import multiprocessing
-import os
 import warnings
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from .._jit import closure_digest
@@ -130,35 +127,11 @@ def _fly(specs: list[RunSpec], loops: tuple[str, ...] = ("staged", "vector")) ->
                           threads=1)  # fmt: skip
 
 
-def _compile_apart(specs: list[RunSpec]) -> None:
-    """Compile the staged and the vectorised loop's kernels at the same time, in two worker
-    processes of this environment (hence this NUMBA_CACHE_DIR): each writes its kernels to the
-    cache. Raises what a worker raised (a crashed worker: BrokenProcessPool)."""
-    ctx = multiprocessing.get_context("spawn")  # no fork of a process with threads
-    with ProcessPoolExecutor(2, mp_context=ctx) as pool:
-        jobs = [pool.submit(_fly, specs, (loop,)) for loop in ("staged", "vector")]
-        for job in jobs:
-            job.result()
-
-
-def warm_up(spec: RunSpec | Sequence[RunSpec], *, parallel: bool | None = None) -> None:
+def warm_up(spec: RunSpec | Sequence[RunSpec]) -> None:
     """Compile (or load) every kernel that runs like ``spec`` (a spec, or runs that fly as one
     batch: each stage is in when any run has it) call, by flying them for twenty controller
     periods: both loops when the vectorised loop takes the runs (simulate_runs routes a
-    scenario's runs to either, :mod:`mfcbench.sim.layout`). ``parallel`` (None: when the cache
-    lacks them, both loops are needed and the machine has more than one core): compile the two
-    loops' kernels in two worker processes at the same time, then load them here; a failure
-    there leaves the compilation to this process."""
-    specs = _short(_as_list(spec) or [])
-    if parallel is None:
-        parallel = (
-            (os.cpu_count() or 1) > 1
-            and _variants(specs)[1] is not None
-            and not kernels_cached(specs)
-        )
-    if parallel:
-        try:
-            _compile_apart(specs)
-        except Exception:  # a worker failed or died: whatever is missing compiles here
-            pass
-    _fly(specs)
+    scenario's runs to either, :mod:`mfcbench.sim.layout`). In this process, one loop after
+    the other: compiling the two loops in two worker processes at once was measured slower on
+    two cores (each compiles the stage kernels both loops call, and starts an interpreter)."""
+    _fly(_short(_as_list(spec) or []))
