@@ -95,10 +95,10 @@ def kernels_cached(spec: RunSpec | Sequence[RunSpec] | None = None) -> bool:
     from .vector_loop import _kernel
 
     specs = _as_list(spec)
+    fly: list[tuple[bool, bool, bool]] = [(False, False, False)]
+    vec: tuple[int, bool, bool] | None = (4, False, False)
     try:
-        if specs is None:
-            fly, vec = [(False, False, False)], (4, False, False)
-        else:
+        if specs is not None:
             fly, vec = _variants(specs)
         if not all(_indexed(fly_kernel(*f)) for f in fly):
             return False
@@ -114,17 +114,16 @@ def _short(specs: list[RunSpec]) -> list[RunSpec]:
     return [dataclasses.replace(s, duration_s=duration, steady_state_from_s=None) for s in specs]
 
 
-def _fly(specs: list[RunSpec], loops: tuple[str, ...] = ("staged", "vector")) -> None:
+def _fly(specs: list[RunSpec]) -> None:
     """Fly ``specs`` (short) as one batch in the staged loop and, those that it takes, in the
     vectorised loop's blocks of VECTOR_BLOCK lanes (one thread: one kernel call, one variant)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        if "staged" in loops:
-            simulate_runs(specs, layout="staged", threads=1)
+        simulate_runs(specs, layout="staged", threads=1)
         vec = [s for s in specs if vector_support(s) is None]
-        if vec and "vector" in loops:
-            simulate_runs((vec * VECTOR_BLOCK)[: max(len(vec), VECTOR_BLOCK)], layout="vector",
-                          threads=1)  # fmt: skip
+        if vec:
+            block = (vec * VECTOR_BLOCK)[: max(len(vec), VECTOR_BLOCK)]
+            simulate_runs(block, layout="vector", threads=1)
 
 
 def warm_up(spec: RunSpec | Sequence[RunSpec]) -> None:
