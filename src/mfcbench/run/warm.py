@@ -47,8 +47,9 @@ def warm_up_scenario(
 ) -> list[WarmedUp]:
     """Compile (or load) the kernels that ``scenario``'s runs call (None: the
     :data:`DEFAULT_WARM_UP` scenario's). The runner flies a case's runs in batches, and a
-    batch's kernel holds the stages any of its runs has: one warm-up per distinct kernel set
-    of a single run and of a whole case (:func:`mfcbench.sim.warmup.warm_up` of each)."""
+    batch's kernel holds the stages any of its runs has: the kernels of each single run and of
+    each whole case, one warm-up (:func:`mfcbench.sim.warmup.warm_up`) per set of them that
+    holds a kernel no earlier one did."""
     from ..scenario import build_spec, loads_scenario, plan_tasks
     from ..sim.warmup import kernel_names, kernels_cached, warm_up
 
@@ -59,15 +60,19 @@ def warm_up_scenario(
         if task.sample == 0:  # the samples of a (case, controller) fly the same kernels
             cases.setdefault(task.case, []).append(build_spec(scenario, task))
     batches: dict[tuple[str, ...], list[Any]] = {}
+    named: set[str] = set()
     for specs in cases.values():
         for batch in [[s] for s in specs] + ([specs] if len(specs) > 1 else []):
-            batches.setdefault(tuple(kernel_names(batch)), batch)
+            names = kernel_names(batch)
+            if not named.issuperset(names):  # a kernel no earlier warm-up compiles
+                batches[tuple(names)] = batch
+                named.update(names)
     done: list[WarmedUp] = []
-    for names, batch in batches.items():
+    for kernels, batch in batches.items():
         t0 = time.perf_counter()
         cached = kernels_cached(batch)
         warm_up(batch)
-        done.append(WarmedUp(list(names), cached, time.perf_counter() - t0))
+        done.append(WarmedUp(list(kernels), cached, time.perf_counter() - t0))
         if progress is not None:
             progress(done[-1])
     return done
