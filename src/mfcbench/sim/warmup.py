@@ -131,6 +131,8 @@ def warm_up(spec: RunSpec | Sequence[RunSpec]) -> None:
     batch: each stage is in when any run has it) call, by flying them for twenty controller
     periods: both loops when the vectorised loop takes the runs (simulate_runs routes a
     scenario's runs to either, :mod:`mfcbench.sim.layout`). In this process, one loop after
-    the other: compiling the two loops in two worker processes at once was measured slower on
-    two cores (each compiles the stage kernels both loops call, and starts an interpreter)."""
+    the other: compiling the two loops in two worker processes at once saved 4-6 s of a
+    33-36 s first run on two free cores, cost 15-19 s more CPU (each worker starts an
+    interpreter and compiles the stage kernels that both loops call) and was slower when the
+    cores were shared (37 s against 34 s)."""
     _fly(_short(_as_list(spec) or []))
