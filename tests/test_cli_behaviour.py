@@ -232,6 +232,39 @@ def test_warm_up_compiles_the_scenarios_kernels_once(tmp_path: Path) -> None:
     assert err.startswith("error: ") and "none.yaml" in err and len(err.splitlines()) == 1, err
 
 
+def test_the_runner_warms_up_every_cases_kernels_before_workers_start(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Before local worker processes start, the runner compiles the kernels of every case, not
+    only of the first run's: a case with realistic sensors and an EKF flies other kernel
+    variants than one with ideal sensing, which each worker would otherwise compile. Sets
+    already in the cache are skipped (recorded here, nothing compiled)."""
+    import mfcbench.sim.warmup as warmup
+    from mfcbench.run.runner import _compile_here
+    from mfcbench.run.warm import DEFAULT_WARM_UP
+    from mfcbench.scenario import loads_scenario
+
+    scenario = loads_scenario(DEFAULT_WARM_UP, "<warm-up>")  # an ideal and an EKF case
+    compiled: list[list[str]] = []
+    cached: set[str] = set()
+    monkeypatch.setattr(
+        warmup, "kernels_cached", lambda spec=None: set(warmup.kernel_names(spec)) <= cached
+    )
+    monkeypatch.setattr(
+        warmup, "warm_up", lambda specs: compiled.append(warmup.kernel_names(specs))
+    )
+    _compile_here(scenario)
+    names = {n for batch in compiled for n in batch}
+    assert any("ideal sensing" in n for n in names)
+    assert any("sensors + filter" in n for n in names)
+    assert any(n.startswith("staged loop") for n in names)
+    assert any(n.startswith("vectorised loop") for n in names)
+    cached.update(names)
+    compiled.clear()
+    _compile_here(scenario)
+    assert compiled == []
+
+
 def test_module_entry_point_runs() -> None:
     res = subprocess.run(
         [sys.executable, "-m", "mfcbench.cli", "--version"], capture_output=True, text=True

@@ -160,15 +160,14 @@ def _compile_plugins(path: Path, scenario: Any) -> None:
                 raise RunError(f"{path}: controllers[{i}] ({c.name}): {exc}") from None
 
 
-def _compile_here(scenario: Any, task: Any) -> None:
-    """On a machine whose kernel cache is empty, compile once here before local worker
-    processes start: otherwise each of them compiles everything, at the same time."""
-    from ..scenario import build_spec
-    from ..sim.warmup import kernels_cached, warm_up
+def _compile_here(scenario: Any) -> None:
+    """On a machine whose kernel cache lacks some of the kernels the scenario's runs call
+    (every case's variant: a case with realistic sensors and an EKF flies other kernels than
+    one with ideal sensing), compile them once here before local worker processes start:
+    otherwise each of them compiles the missing ones, at the same time."""
+    from .warm import warm_up_scenario
 
-    spec = build_spec(scenario, task)
-    if not kernels_cached(spec):
-        warm_up(spec)
+    warm_up_scenario(scenario, missing_only=True)
 
 
 def _controller_info(c: Any) -> dict[str, Any]:
@@ -546,7 +545,7 @@ def _simulate_and_assemble(
     if progress:
         progress(finished, len(tasks))
     if todo and (executor == "process" or (executor == "dask" and address is None)):
-        _compile_here(scenario, todo[0])
+        _compile_here(scenario)
 
     fresh: dict[str, _Tidy] = {}  # the parts this call wrote, as written, and their rows
     by_id = {t.run_id: t for t in todo}

@@ -43,13 +43,16 @@ class WarmedUp:
 
 
 def warm_up_scenario(
-    scenario: Any | None = None, progress: Callable[[WarmedUp], None] | None = None
+    scenario: Any | None = None,
+    progress: Callable[[WarmedUp], None] | None = None,
+    missing_only: bool = False,
 ) -> list[WarmedUp]:
     """Compile (or load) the kernels that ``scenario``'s runs call (None: the
     :data:`DEFAULT_WARM_UP` scenario's). The runner flies a case's runs in batches, and a
     batch's kernel holds the stages any of its runs has: the kernels of each single run and of
     each whole case, one warm-up (:func:`mfcbench.sim.warmup.warm_up`) per set of them that
-    holds a kernel no earlier one did."""
+    holds a kernel no earlier one did. ``missing_only``: only the sets not in the cache
+    already (the runner, before local workers start: none of them then compiles)."""
     from ..scenario import build_spec, loads_scenario, plan_tasks
     from ..sim.warmup import kernel_names, kernels_cached, warm_up
 
@@ -71,6 +74,8 @@ def warm_up_scenario(
     for kernels, batch in batches.items():
         t0 = time.perf_counter()
         cached = kernels_cached(batch)
+        if cached and missing_only:
+            continue
         warm_up(batch)
         done.append(WarmedUp(list(kernels), cached, time.perf_counter() - t0))
         if progress is not None:
