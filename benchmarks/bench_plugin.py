@@ -6,7 +6,10 @@
    price of one cached loop serving every plug-in.
 2. A study: the SE(3) plug-in beside the built-in PID cascade, 30 s at 1 kHz, full model with
    wind (as bench_study): closed-loop steps per second of each; target: the plug-in within 2x
-   of the built-in law (the plant dominates both).
+   of the built-in law (the plant dominates both). The built-in flies the vectorised loop
+   (``layout="auto"``), plug-ins the staged loop (a plug-in may draw from numba's per-thread
+   generator, which runs stepped in lock-step would interleave): so the built-in is also
+   measured in the staged loop, which gives the cost of the controller alone.
 
 Needs the example package (pip install -e examples/mfcbench-se3); skipped without it."""
 
@@ -107,13 +110,13 @@ def _study(duration: float) -> tuple[list, list]:
     return [replace(pid) for _ in range(4)], [replace(pid, controller=se3) for _ in range(4)]
 
 
-def _steps_per_s(specs: list) -> float:
+def _steps_per_s(specs: list, layout: str = "auto") -> float:
     from mfcbench.sim.batch import simulate_runs
 
     best = np.inf
     for _ in range(3):
         t0 = time.perf_counter()
-        res = simulate_runs(specs)
+        res = simulate_runs(specs, layout=layout)
         best = min(best, time.perf_counter() - t0)
     assert not any(r.failure for r in res)
     return sum(s.n_steps for s in specs) / best
@@ -130,11 +133,13 @@ def run() -> dict[str, float] | None:
 
     warm_pid, warm_se3 = _study(0.5)
     simulate_runs(warm_pid + warm_se3)
+    simulate_runs(warm_pid, layout="staged")
     pid, se3 = _study(30.0)
     return {
         "pointer_ns": ptr / N_CALLS * 1e9,
         "direct_ns": direct / N_CALLS * 1e9,
         "pid_steps_per_s": _steps_per_s(pid),
+        "pid_staged_steps_per_s": _steps_per_s(pid, "staged"),
         "se3_steps_per_s": _steps_per_s(se3),
     }
 

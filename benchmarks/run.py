@@ -76,10 +76,12 @@ def main() -> None:
         f"{g['direct_ns']:.0f} ns/call"
     )
     ratio = g["pid_steps_per_s"] / g["se3_steps_per_s"]
+    same = g["pid_staged_steps_per_s"] / g["se3_steps_per_s"]
     print(
-        f"30 s circle with wind, 4 runs: SE(3) plug-in {g['se3_steps_per_s']:,.0f} steps/s, "
-        f"built-in PID {g['pid_steps_per_s']:,.0f} steps/s: the plug-in takes {ratio:.2f}x "
-        "the built-in's time (target <= 2x)"
+        f"30 s circle with wind, 4 runs: SE(3) plug-in {g['se3_steps_per_s']:,.0f} steps/s "
+        f"(staged loop), built-in PID {g['pid_steps_per_s']:,.0f} steps/s (vectorised loop): the "
+        f"plug-in takes {ratio:.2f}x the built-in's time (target <= 2x); the built-in in the "
+        f"staged loop too: {g['pid_staged_steps_per_s']:,.0f} steps/s, {same:.2f}x"
     )
 
 

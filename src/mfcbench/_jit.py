@@ -60,8 +60,10 @@ def piece(func: F) -> F:
     optimises it, and LLVM inlines it there (a piece is small), so that inside a loop over
     vehicles it becomes straight-line code that LLVM can vectorise. (Inlining at numba IR level,
     ``inline="always"``, gives the same machine code, but numba types and lowers the piece again
-    at every call site: most of the closed loop's compile time.)"""
-    options: dict[str, Any] = {"error_model": "numpy", "nogil": True}
+    at every call site: most of the closed loop's compile time.) Cached: Python code calls
+    some pieces too (``initial_state``'s ``euler_to_quat``), and would compile them in every
+    process (about 0.5 s)."""
+    options: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True}
     return _one_compilation_per_type(numba.njit(**options)(func))
 
 
