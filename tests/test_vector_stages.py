@@ -16,18 +16,18 @@ from mfcbench import make_airframe
 from mfcbench.airframe.allocation import Mixer, allocation_stage
 from mfcbench.angles import attitude_error_angle, attitude_error_angle_equal, wrap_angle
 from mfcbench.sim.contracts import LEVEL_U
-from mfcbench.sim.vector_stages import allocation_lane, wrap_fast
+from mfcbench.sim.vector_stages import allocation_lane
 
 
 @numba.njit(cache=True)
-def _both(a: np.ndarray, out: np.ndarray) -> None:
+def _wrapped(a: np.ndarray, out: np.ndarray) -> None:
     for k in range(a.shape[0]):
-        out[k, 0] = wrap_fast(a[k])
-        out[k, 1] = wrap_angle(a[k])
+        out[k] = wrap_angle(a[k])
 
 
-def test_wrap_fast_equals_wrap_angle_bit_for_bit() -> None:
-    """Both wraps (the lane stage's, the angles module's) give Python's (a + pi) % 2 pi - pi."""
+def test_wrap_angle_equals_pythons_modulo_bit_for_bit() -> None:
+    """The compiled wrap (no library fmod call in the common case) gives Python's
+    (a + pi) % 2 pi - pi bit for bit, edges, huge values and non-finite values included."""
     pi = math.pi
     edges = [0.0, -0.0, pi, -pi, 3 * pi, -3 * pi, 2 * pi, -2 * pi, 1e-300, -1e-300, 5e-324]
     edges += [np.nextafter(v, d) for v in (pi, -pi, 3 * pi, -3 * pi) for d in (-10, 10)]
@@ -40,14 +40,13 @@ def test_wrap_fast_equals_wrap_angle_bit_for_bit() -> None:
             np.array([1e300, -1e300, np.inf, -np.inf, np.nan]),
         ]
     )
-    out = np.empty((a.shape[0], 2))
-    _both(a, out)
+    out = np.empty(a.shape[0])
+    _wrapped(a, out)
     # the reference: Python's own float modulo
     ref = np.array([(v + pi) % (2.0 * pi) - pi for v in a.tolist()])
     nan = np.isnan(ref)
-    for col in (0, 1):
-        same_bits = out[:, col].view(np.int64) == ref.view(np.int64)
-        assert np.all(same_bits | (nan & np.isnan(out[:, col])))
+    same_bits = out.view(np.int64) == ref.view(np.int64)
+    assert np.all(same_bits | (nan & np.isnan(out)))
 
 
 @numba.njit(cache=True)

@@ -13,11 +13,9 @@ bit for bit:
   without null space (the caller runs :func:`mfcbench.airframe.allocation.allocation_stage`
   otherwise);
 - :func:`tracking_lane`: :func:`mfcbench.sim.metrics_stage.true_state_metrics` without the
-  step-response part (the caller runs it when the run has step events), with the yaw error
-  wrapped by :func:`wrap_fast` (the value of :func:`mfcbench.angles.wrap_angle`, without the
-  library fmod call in the common case).
+  step-response part (the caller runs it when the run has step events).
 
-The per-step ones (truth_lane, tracking_lane, allocation_lane, wrap_fast) are inlined into the
+The per-step ones (truth_lane, tracking_lane, allocation_lane) are inlined into the
 block kernel at numba IR level, so no call or array-struct passing is left per lane and step;
 the others (loaders, accelerations: closures over the compile-time rotor count and block size)
 are ordinary compiled calls (:func:`mfcbench._jit.nested_leaf`), which LLVM inlines where that
@@ -32,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from .._jit import inline_leaf, nested_leaf
+from ..angles import wrap_angle
 from ..control.layout import NCS
 from ..dynamics import batch as bk
 from ..dynamics import indices as ix
@@ -94,7 +93,6 @@ __all__ = [
     "make_truth_lane",
     "null_is_zero",
     "tracking_lane",
-    "wrap_fast",
 ]
 
 
@@ -134,24 +132,6 @@ NLI = 21
 NOW_SAMPLE = 1  # a controller sample
 NOW_SPF = 2  # the specific force for the IMU
 NOW_ACC = 4  # the accelerations for the oracle
-
-_TWO_PI = 2.0 * math.pi
-
-
-@inline_leaf
-def wrap_fast(a):
-    """:func:`mfcbench.angles.wrap_angle` ((a + pi) mod 2 pi - pi, Python's float modulo),
-    bit for bit: for a + pi in [-2 pi, 2 pi) the modulo is a + pi or a + pi + 2 pi (fmod is
-    exact there and Python's modulo adds the divisor to a negative remainder); elsewhere the
-    modulo itself."""
-    x = a + math.pi
-    if x >= 0.0 and x < _TWO_PI:
-        m = x
-    elif x < 0.0 and x >= -_TWO_PI:
-        m = x + _TWO_PI
-    else:
-        m = x % _TWO_PI
-    return m - math.pi
 
 
 def make_loaders(nr: int, vb: int) -> tuple[Any, Any]:
@@ -337,7 +317,7 @@ def tracking_lane(metrics, b, ms, truth, ref, i, diag, e, e_prev, dt, t0, t1, in
     e[E_X] = ex
     e[E_Y] = ey
     e[E_Z] = ez
-    e[E_PSI] = wrap_fast(ref[i, REF_YAW] - truth[T_EUL + 2])
+    e[E_PSI] = wrap_angle(ref[i, REF_YAW] - truth[T_EUL + 2])
     e[E_POS] = math.sqrt(ex * ex + ey * ey + ez * ez)
     e[E_PHI] = diag[DG_PHI_R] - truth[T_EUL]
     e[E_THETA] = diag[DG_THETA_R] - truth[T_EUL + 1]
