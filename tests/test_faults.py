@@ -180,6 +180,42 @@ def test_killing_the_command_leaves_no_worker_behind(sig: signal.Signals, tmp_pa
     assert not alive(kids), "orphan workers"
 
 
+_HALF_SENT_RESULT = """
+import multiprocessing, os, struct, time
+from concurrent.futures import ProcessPoolExecutor
+from mfcbench.run.executors import _stop_pool
+
+if __name__ == "__main__":
+    pool = ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn"))
+    pool.submit(time.sleep, 0.1).result()
+    # what a worker killed while it sent a result leaves: a length prefix, no body
+    os.write(pool._result_queue._writer.fileno(), struct.pack("!i", 100))
+    time.sleep(0.3)  # the pool's manager thread now waits for the 100 bytes
+    _stop_pool(pool)
+    print("stopped", flush=True)
+"""
+
+
+def test_stopping_the_pool_after_a_half_sent_result_lets_the_command_exit(
+    tmp_path: Path,
+) -> None:
+    """A worker killed while it wrote its result to the pool's pipe: the interpreter, which
+    joins the pool's manager thread at exit, must still exit once the pool is stopped (it
+    waited for the rest of the message forever, a command killed with SIGTERM hung)."""
+    script = tmp_path / "half_sent.py"
+    script.write_text(_HALF_SENT_RESULT)
+    proc = subprocess.Popen(
+        [sys.executable, str(script)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    err = finish(proc, 60)
+    assert proc.returncode == 0, err
+
+
 def test_a_killed_worker_is_replaced_and_the_run_completes(reference: Path, tmp_path: Path) -> None:
     out = tmp_path / "run"
     proc = start(out, delay="0.2")

@@ -262,8 +262,15 @@ def _thread_pool(
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
-    """Cancel what has not started and terminate the workers now (no waiting for batches)."""
-    procs = list(getattr(pool, "_processes", {}).values())
+    """Cancel what has not started and terminate the workers now (no waiting for batches).
+
+    A worker killed while it wrote a result leaves half a message in the result pipe; the
+    pool's manager thread then waits for the rest, and the interpreter, which joins that thread
+    at exit, would never exit (CPython 3.11's concurrent.futures.process). This process holds
+    the pipe's last write end once the workers are dead: closing it gives the thread an end of
+    file, which it takes for a broken pool, and it ends."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    writer = getattr(getattr(pool, "_result_queue", None), "_writer", None)  # shutdown drops it
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
@@ -272,6 +279,9 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
         p.join(timeout=2)
         if p.is_alive():  # pragma: no cover - SIGTERM ignored
             p.kill()
+            p.join(timeout=2)
+    if writer is not None and not any(p.is_alive() for p in procs):
+        writer.close()
 
 
 def _process_pool(
