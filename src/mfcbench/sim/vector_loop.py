@@ -105,6 +105,7 @@ from .contracts import (
     T_POWER,
 )
 from .history import history_fill_nan, write_history
+from .loop import fly_variant
 from .metrics_stage import (
     MS_CTRL,
     MS_EST_T,
@@ -623,16 +624,9 @@ def _kernel(nr: int, vb: int, sensing: bool = False, oracle: bool = False) -> An
     return _CACHE[key]
 
 
-def batch_variant(ep: np.ndarray, lim: np.ndarray) -> tuple[bool, bool]:
-    """(sensing, oracle) of :func:`_kernel` for a packed batch: whether any run has a filter
-    estimator (realistic sensors), whether any has the exact differentiator."""
-    sensing = bool(np.any(ep[:, E_KIND].astype(np.int64) != EST_IDEAL))
-    oracle = bool(np.any(lim[:, L_NEED].astype(np.int64) & NEED_ACC))
-    return sensing, oracle
-
-
 def spec_variant(spec: sb.RunSpec) -> tuple[bool, bool]:
-    """:func:`batch_variant` of a batch of runs like ``spec`` (before packing)."""
+    """(sensing, oracle) of :func:`_kernel` for a batch of runs like ``spec`` (before packing;
+    :func:`mfcbench.sim.loop.fly_variant` of the packed arrays)."""
     exact = getattr(spec.controller, "differentiator", None) == "exact"
     return spec.estimation.kind != "ideal", exact
 
@@ -653,7 +647,7 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
         raise ValueError("the vectorised loop needs one step count and dt for the batch")
     nmax = rot.shape[1]
     vb = block or (bk.BLOCK if nb > 1 else 1)
-    run = _kernel(nmax, vb, *batch_variant(ep, lim))
+    run = _kernel(nmax, vb, *fly_variant(ep, lim)[:2])  # no plug-ins here
     nblocks = (nb + vb - 1) // vb
     nt = max(1, min(threads or numba.get_num_threads(), nblocks))
     cuts = [nblocks * t // nt for t in range(nt + 1)]

@@ -6,7 +6,7 @@ machine whose cache is empty would each compile everything again, at the same ti
 runner calls :func:`warm_up` first, so that the workers find the cache filled.
 
 Both loops' kernels are built in variants that leave out the stages no run of a batch has
-(:func:`mfcbench.sim.loop.fly_variant`, :func:`mfcbench.sim.vector_loop.batch_variant`): a
+(:func:`mfcbench.sim.loop.fly_variant`, :func:`mfcbench.sim.vector_loop.spec_variant`): a
 warm-up compiles the variants of the runs it is given.
 """
 
@@ -52,20 +52,19 @@ def _variants(
     slots, sensing, oracle). A stage is in when any run of the call has it."""
     from .vector_loop import spec_variant
 
-    calls: dict[str, list[bool]] = {}
+    def stages(group: list[RunSpec]) -> tuple[bool, bool]:
+        variants = [spec_variant(s) for s in group]
+        return any(v[0] for v in variants), any(v[1] for v in variants)
+
+    calls: dict[str, list[RunSpec]] = {}
     for s in specs:
         c = s.controller
-        entry = c.entry if isinstance(c, PluginControllerConfig) else ""
-        v = calls.setdefault(entry, [False, False, bool(entry)])
-        sensing, oracle = spec_variant(s)
-        v[0] |= sensing
-        v[1] |= oracle
-    fly = [(v[0], v[1], v[2]) for v in calls.values()]
+        calls.setdefault(c.entry if isinstance(c, PluginControllerConfig) else "", []).append(s)
+    fly = [(*stages(group), bool(entry)) for entry, group in calls.items()]
     vec = [s for s in specs if vector_support(s) is None]
     if not vec:
         return fly, None
-    nr = max(s.plant.airframe.n_rotors for s in vec)
-    return fly, (nr, any(spec_variant(s)[0] for s in vec), any(spec_variant(s)[1] for s in vec))
+    return fly, (max(s.plant.airframe.n_rotors for s in vec), *stages(vec))
 
 
 def _stages(sensing: bool, oracle: bool) -> str:
