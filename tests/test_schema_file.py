@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from mfcbench.scenario import scenario_json_schema
-from mfcbench.scenario.loader import SCHEMA_PATH
+from mfcbench.scenario.json_schema import SCHEMA_PATH
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.yaml"))

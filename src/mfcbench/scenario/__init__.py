@@ -7,20 +7,12 @@
 
 from .budget import Budget, budget, check_budget
 from .errors import ScenarioError
-from .loader import (
-    describe_disturbances,
-    flat_text,
-    load_scenario,
-    load_scenario_sources,
-    loads_scenario,
-    parsed_hash,
-    scenario_hash,
-    scenario_json_schema,
-    scenario_summary,
-    sources_hash,
-)
+from .fingerprints import parsed_hash, scenario_hash, sources_hash
+from .json_schema import scenario_json_schema
+from .loader import flat_text, load_scenario, load_scenario_sources, loads_scenario
 from .models import Scenario
 from .plan import RunTask, build_spec, plan_tasks, stepper_for, task_seed
+from .summary import describe_disturbances, scenario_summary
 
 __all__ = [
     "Budget",
