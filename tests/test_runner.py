@@ -21,8 +21,8 @@ from mfcbench.cli import app
 from mfcbench.control.registry import installed_plugins
 from mfcbench.run import RunDir, RunError, run_scenario
 from mfcbench.run.executors import PROCESS_START_S, PY_SETUP_S, choose_executor
+from mfcbench.run.ranking import ranked_rows, ranked_table
 from mfcbench.run.results import METRIC_COLUMNS, write_json, write_metrics_csv
-from mfcbench.run.runner import ranked_rows, ranked_table
 from mfcbench.scenario import build_spec, load_scenario, plan_tasks
 
 ROOT = Path(__file__).resolve().parent.parent

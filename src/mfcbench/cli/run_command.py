@@ -52,7 +52,8 @@ def run(
     )
 
     from ..run import RunError, ranked_table, run_scenario
-    from ..run.runner import default_out_dir, ranked_rows
+    from ..run.locations import default_out_dir
+    from ..run.ranking import ranked_rows
     from ..scenario import ScenarioError, check_budget, load_scenario_sources
 
     if address is not None and executor is not ExecutorChoice.dask:

@@ -11,25 +11,16 @@ are the same; damaged parts are recomputed). One run at a time writes a folder
 
 from __future__ import annotations
 
-import datetime as _dt
 import math
 import os
-import platform
-import re
-import shutil
-import socket
-import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import __version__
 from ..metrics import M_DIVERGED, M_DIVERGED_AT, NM, tidy_rows
 from ..sim.batch import history_columns
 from .executors import (
@@ -41,14 +32,14 @@ from .executors import (
     remember_scenario,
     run_batches,
 )
-from .lock import LOCK_NAME, FolderLock, FolderLocked
+from .locations import default_out_dir
+from .lock import FolderLock, FolderLocked
+from .manifest import build_manifest
+from .outcome import RunError, RunSummary
+from .output_folder import STATE_FILE, make_folder, prepare_folder, tidy_after_failure
 from .results import (
-    SCHEMA_VERSION,
-    ResultsError,
     RunDir,
-    check_manifest,
     check_part,
-    history_ok,
     metrics_csv_lines,
     read_json_file,
     write_history,
@@ -56,96 +47,10 @@ from .results import (
     write_metrics_lines,
 )
 
-if TYPE_CHECKING:
-    import pandas as pd
-
-DEFAULT_RESULTS_ROOT = Path("results")
-STATE_FILE = "run-state.json"
 #: Pause after each finished batch (seconds): lets the kill-and-resume test stop a run midway.
 THROTTLE_S = float(os.environ.get("MFCBENCH_BATCH_DELAY_S", "0") or 0)
 
-__all__ = ["DEFAULT_RESULTS_ROOT", "RunError", "RunSummary", "latest_run", "run_scenario"]
-
-
-class RunError(RuntimeError):
-    """A run that cannot start (output folder in the way, resume of another scenario...)."""
-
-
-@dataclass
-class RunSummary:
-    run_dir: RunDir
-    n_runs: int
-    n_simulated: int
-    wall_s: float
-    simulate_s: float
-    n_repaired: int = 0
-    #: the rows of metrics.csv when this call wrote it (for :func:`ranked_rows`), else empty
-    rows: list[tuple[str, str, int, str, str, float]] = field(default_factory=list)
-    cases: list[str] = field(default_factory=list)
-
-
-def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9]+", "-", text).strip("-").lower()[:40] or "run"
-
-
-def default_out_dir(name: str, root: Path = DEFAULT_RESULTS_ROOT) -> Path:
-    """A new time-stamped results folder name under ``root``: <YYYYmmdd-HHMMSS>-<name>."""
-    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    out_dir = root / f"{stamp}-{_slug(name)}"
-    k = 1
-    while out_dir.exists():
-        out_dir = root / f"{stamp}-{_slug(name)}-{k}"
-        k += 1
-    return out_dir
-
-
-def _created(folder: Path) -> tuple[float, str] | None:
-    """(creation time, name) of a complete results folder from its manifest, None otherwise."""
-    if not (folder / "metrics.csv").is_file():
-        return None
-    try:
-        man = check_manifest(read_json_file(folder / "manifest.json"), folder / "manifest.json")
-        stamp = _dt.datetime.fromisoformat(str(man["created_utc"])).timestamp()
-    except (ResultsError, KeyError, ValueError, OverflowError):
-        return None
-    return stamp, folder.name
-
-
-def latest_run(root: Path = DEFAULT_RESULTS_ROOT) -> Path | None:
-    """The most recently created complete results folder under ``root`` (by the manifest's
-    ``created_utc``, not by name: ``--out`` folders may be named anything)."""
-    if not root.is_dir():
-        return None
-    found = []
-    for p in root.iterdir():
-        if p.is_dir():
-            key = _created(p)
-            if key is not None:
-                found.append((key, p))
-    return max(found)[1] if found else None
-
-
-def _packages() -> dict[str, str]:
-    out = {"python": sys.version.split()[0]}
-    for name in ("numpy", "numba", "scipy", "pandas", "pydantic", "matplotlib", "distributed"):
-        try:
-            out[name] = _version(name)
-        except metadata.PackageNotFoundError:
-            pass
-    return out
-
-
-def _version(name: str) -> str:
-    """``metadata.version(name)`` read from the Version line of the metadata's header, without
-    parsing all of it as e-mail (numpy's and scipy's carry their licences): 20 -> 7 ms for
-    the manifest's packages."""
-    dist = metadata.distribution(name)
-    for line in (dist.read_text("METADATA") or "").splitlines():
-        if line.startswith("Version:"):
-            return line[len("Version:") :].strip()
-        if not line:  # end of the header
-            break
-    return dist.version
+__all__ = ["run_scenario"]
 
 
 def _compile_plugins(path: Path, scenario: Any) -> None:
@@ -168,65 +73,6 @@ def _compile_here(scenario: Any) -> None:
     from .warm import warm_up_scenario
 
     warm_up_scenario(scenario, missing_only=True)
-
-
-def _controller_info(c: Any) -> dict[str, Any]:
-    """Name, kind and period of a controller; a plug-in also gives its entry and the version
-    of the distribution that provides it."""
-    info: dict[str, Any] = {"name": c.name, "kind": c.kind, "dt_s": c.dt_s}
-    entry = getattr(c, "entry", None)
-    if entry is not None:
-        from ..control.registry import plugin_distribution
-
-        info["entry"] = entry
-        dist = plugin_distribution(entry)
-        if dist is not None:
-            info["package"] = dist
-    return info
-
-
-def _case_info(scenario: Any, tasks: list[Any]) -> dict[str, Any]:
-    """Airframe geometry, plant and disturbance summary of each case (for reports)."""
-    from ..scenario import build_spec, describe_disturbances
-
-    info: dict[str, Any] = {}
-    for t in tasks:
-        if t.case in info:
-            continue
-        spec = build_spec(scenario, t)
-        af = spec.plant.airframe
-        info[t.case] = {
-            "airframe": af.name,
-            "rotors": [[*r.position_m, r.spin] for r in af.rotors],
-            "mass_kg": af.mass_kg,
-            "model": spec.plant.model,
-            "effects": spec.plant.effects.enabled() if spec.plant.model == "full" else [],
-            "fault_time_s": spec.fault_time_s if math.isfinite(spec.fault_time_s) else None,
-            "dt_s": spec.dt_s,
-            "duration_s": spec.duration_s,
-            "disturbances": describe_disturbances(scenario.case(t.case_index).disturbances),
-            "limits": _limits(af),
-            "history_period_s": spec.dt_s * scenario.simulation.history_stride,
-        }
-    return info
-
-
-def _limits(af: Any) -> dict[str, Any]:
-    """Saturation limits for the report's plots: rotor speeds [rad/s] and, per input of eq.
-    (18), the range u = Theta Omega^2 can reach on that axis alone (every rotor at its speed
-    limit on the side that helps): u_z [N], u_phi, u_theta, u_psi [N m]."""
-    from ..airframe.allocation import mixer_matrix
-
-    theta = mixer_matrix(af, np.ones(af.n_rotors))
-    lo2, hi2 = af.omega_min_rad_s**2, af.omega_max_rad_s**2
-    reach = np.stack([theta * lo2, theta * hi2])
-    u_lo, u_hi = reach.min(axis=0).sum(axis=1), reach.max(axis=0).sum(axis=1)
-    return {
-        "omega_min_rad_s": af.omega_min_rad_s,
-        "omega_max_rad_s": af.omega_max_rad_s,
-        "u_min": [float(v) for v in u_lo],
-        "u_max": [float(v) for v in u_hi],
-    }
 
 
 def run_scenario(
@@ -283,7 +129,7 @@ def run_scenario(
 
     out_dir = default_out_dir(scenario.name) if out is None else Path(out)
     state = {"scenario_sha256": parsed, "samples": n_samples, "seed": used_seed}
-    made_dir = _make_folder(out_dir)
+    made_dir = make_folder(out_dir)
     lock = FolderLock(out_dir)
     try:
         lock.acquire()
@@ -293,7 +139,7 @@ def run_scenario(
         raise RunError(f"{out_dir}: cannot write in the folder ({exc.strerror or exc})") from None
     made: list[Path] = []  # what this call created in a folder it did not create
     try:
-        prior = _prepare(out_dir, resume, state, digest, parsed, tasks, scenario, made)
+        prior = prepare_folder(out_dir, resume, state, digest, parsed, tasks, scenario, made)
         if isinstance(prior, RunSummary):
             lock.release()
             return prior
@@ -319,154 +165,11 @@ def run_scenario(
             t_start=t_start,
         )
     except BaseException:
-        _tidy_after_failure(out_dir, made_dir, made)
+        tidy_after_failure(out_dir, made_dir, made)
         lock.release()
         raise
     lock.release()
     return summary
-
-
-def _make_folder(out_dir: Path) -> bool:
-    """Create ``out_dir`` if needed (True when this call made it); RunError when impossible."""
-    if out_dir.exists() or out_dir.is_symlink():
-        if not out_dir.is_dir():
-            raise RunError(f"{out_dir}: --out is a file, not a folder")
-        return False
-    try:
-        out_dir.mkdir(parents=True)
-    except OSError as exc:
-        raise RunError(
-            f"{out_dir}: cannot create the results folder ({exc.strerror or exc})"
-        ) from None
-    return True
-
-
-def _tidy_after_failure(out_dir: Path, made_dir: bool, made: list[Path]) -> None:
-    """A run that failed before any result: leave the place as it was (a folder this run made
-    is removed, a user's empty folder is kept and emptied of what this run wrote)."""
-    parts = out_dir / "parts"
-    if parts.is_dir() and any(parts.glob("*.json")):
-        return  # finished runs are kept for --resume
-    if made_dir:
-        shutil.rmtree(out_dir, ignore_errors=True)
-        return
-    for p in reversed(made):
-        try:
-            if p.is_dir():
-                shutil.rmtree(p, ignore_errors=True)
-            else:
-                p.unlink(missing_ok=True)
-        except OSError:
-            pass
-
-
-def _read_state(path: Path) -> dict[str, Any]:
-    try:
-        data = read_json_file(path)
-    except ResultsError as exc:
-        raise RunError(f"{exc}; not a run state of mfcbench, cannot resume") from None
-    keys = {"scenario_sha256": str, "samples": int, "seed": int}
-    if not isinstance(data, dict) or any(not isinstance(data.get(k), t) for k, t in keys.items()):
-        raise RunError(
-            f"{path}: not a run state of mfcbench (needs {', '.join(keys)}); cannot resume"
-        )
-    return data
-
-
-def _remove_temporaries(out_dir: Path) -> None:
-    """Half-written ``.*.tmp`` files of a run killed in the middle of a write."""
-    for sub in (out_dir, out_dir / "parts", out_dir / "histories"):
-        for tmp in sub.glob(".*.tmp"):
-            tmp.unlink(missing_ok=True)
-
-
-def _valid_parts(out_dir: Path, tasks: list[Any], scenario: Any) -> tuple[set[str], int]:
-    """Run ids whose part (and kept history) is sound; damaged ones are deleted to be
-    recomputed. Returns (sound ids, number deleted)."""
-    wanted = {t.run_id: t for t in tasks}
-    done: set[str] = set()
-    bad = 0
-    for part in sorted((out_dir / "parts").glob("*.json")):
-        t = wanted.get(part.stem)
-        if t is None:
-            continue  # not a run of this plan: left alone, never read
-        try:
-            ok = check_part(read_json_file(part), NM) is not None
-        except ResultsError:
-            ok = False
-        hist = out_dir / "histories" / f"{t.run_id}.npz"
-        if ok and scenario.output.keeps_history(t.case, t.sample):
-            ok = history_ok(hist)
-        if ok:
-            done.add(t.run_id)
-        else:
-            bad += 1
-            part.unlink(missing_ok=True)
-            hist.unlink(missing_ok=True)
-    return done, bad
-
-
-def _prepare(
-    out_dir: Path,
-    resume: bool,
-    state: dict[str, Any],
-    digest: str,
-    parsed: str,
-    tasks: list[Any],
-    scenario: Any,
-    made: list[Path],
-) -> tuple[set[str], int] | RunSummary:
-    """Check the folder against this run: (the ids already done, the number of damaged parts
-    deleted to be recomputed), or the summary of a complete folder of this very run."""
-    entries = [p for p in out_dir.iterdir() if p.name != LOCK_NAME]
-    if not entries:
-        made.extend(out_dir / n for n in (STATE_FILE, "parts", "histories"))
-        try:
-            write_json(out_dir / STATE_FILE, state)
-        except OSError as exc:
-            raise RunError(
-                f"{out_dir}: cannot write in the folder ({exc.strerror or exc})"
-            ) from None
-        return set(), 0
-    if not resume:
-        raise RunError(
-            f"{out_dir}: output folder exists and is not empty (use --resume or another --out)"
-        )
-    state_path = out_dir / STATE_FILE
-    manifest_path = out_dir / "manifest.json"
-    if not state_path.exists() and manifest_path.exists():
-        try:
-            old = check_manifest(read_json_file(manifest_path), manifest_path)
-        except ResultsError as exc:
-            raise RunError(f"{exc}; cannot resume") from None
-        old_hash = old["scenario"].get("parsed_sha256")
-        if (old_hash or old["scenario"]["sha256"]) != (parsed if old_hash else digest):
-            raise RunError(f"{out_dir}: holds results of another scenario (hash differs)")
-        asked = (state["seed"], state["samples"])
-        if (old.get("seed"), old.get("samples")) != asked:
-            raise RunError(
-                f"{out_dir}: holds a complete run with seed {old.get('seed')} and "
-                f"{old.get('samples')} sample(s), not seed {asked[0]} and {asked[1]} sample(s) "
-                "(use another --out)"
-            )
-        try:
-            RunDir(out_dir).metrics  # noqa: B018 - read to check
-            return RunSummary(RunDir(out_dir), len(tasks), 0, 0.0, 0.0)
-        except ResultsError:
-            pass  # metrics.csv lost or damaged: assembled again from the parts
-        write_json(state_path, state)
-    if not state_path.exists():
-        raise RunError(f"{out_dir}: not a results folder of mfcbench (no {STATE_FILE})")
-    old_state = _read_state(state_path)
-    if old_state != state:
-        names = {"scenario_sha256": "scenario", "seed": "seed", "samples": "sample count"}
-        why = " and ".join(v for k, v in names.items() if old_state[k] != state[k])
-        raise RunError(
-            f"{out_dir}: was started with another {why} (seed {old_state['seed']}, "
-            f"{old_state['samples']} sample(s)); cannot resume"
-        )
-    _remove_temporaries(out_dir)
-    return _valid_parts(out_dir, tasks, scenario)
 
 
 class _Tidy(NamedTuple):
@@ -622,40 +325,23 @@ def _simulate_and_assemble(
         if isinstance(failure, str):
             runs[-1]["failure"] = failure
     wall_s = round(time.perf_counter() - t_start, 3)
-    manifest: dict[str, Any] = {
-        "schema_version": SCHEMA_VERSION,
-        "mfcbench_version": __version__,
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "scenario": {
-            "name": scenario.name,
-            "file": path.name,
-            "sha256": digest,
-            "parsed_sha256": parsed,
-            "text": text,
-            "sources": [{"file": n, "text": t} for n, t in sources[1:]],
-        },
-        "seed": used_seed,
-        "samples": n_samples,
-        "cases": list(dict.fromkeys(t.case for t in tasks)),
-        "controllers": [_controller_info(c) for c in scenario.controllers],
-        "case_info": _case_info(scenario, tasks),
-        "report": {"reference_controller": scenario.reference_controller()},
-        "runs": runs,
-        "executor": executor,
-        "workers": n_workers,
-        "packages": _packages(),
-        "host": {
-            "hostname": socket.gethostname(),
-            "platform": platform.platform(),
-            "machine": platform.machine(),
-            "cpu_count": os.cpu_count(),
-        },
-        "timings": {
-            "wall_s": wall_s,
-            "simulate_s": round(simulate_s, 3),
-            "resumed": bool(done_ids),
-        },
-    }
+    manifest = build_manifest(
+        scenario=scenario,
+        path=path,
+        tasks=tasks,
+        text=text,
+        sources=sources,
+        digest=digest,
+        parsed=parsed,
+        used_seed=used_seed,
+        n_samples=n_samples,
+        runs=runs,
+        executor=executor,
+        n_workers=n_workers,
+        wall_s=wall_s,
+        simulate_s=simulate_s,
+        resumed=bool(done_ids),
+    )
     try:
         write_metrics_lines(out_dir / "metrics.csv", lines)
         write_json(out_dir / "manifest.json", manifest)
@@ -672,57 +358,3 @@ def _simulate_and_assemble(
         rows=rows,
         cases=manifest["cases"],
     )
-
-
-class RankedRow(NamedTuple):
-    case: str
-    controller: str
-    ise: float
-    diverged: float
-    rank: int
-
-
-def ranked_rows(
-    rows: list[tuple[str, str, int, str, str, float]],
-    cases: list[str],
-    metric: str = "ise",
-    channel: str = "pos3d",
-) -> list[RankedRow]:
-    """:func:`ranked_table` from the rows of metrics.csv, without pandas (the ``run`` command
-    prints it): the mean over samples of the non-NaN values (NaN when all are), the number of
-    diverged runs, the rank within the case (1 = best, ties share the lowest, NaN last)."""
-    values: dict[tuple[str, str], list[float]] = {}
-    diverged: dict[tuple[str, str], float] = {}
-    for case, ctrl, _, ch, name, value in rows:
-        if ch == channel and name == metric:
-            values.setdefault((case, ctrl), []).append(value)
-        elif ch == "run" and name == "diverged":
-            diverged[case, ctrl] = diverged.get((case, ctrl), 0.0) + value
-    means = {}
-    for key, vals in values.items():
-        ok = [v for v in vals if v == v]
-        means[key] = math.fsum(ok) / len(ok) if ok else math.nan
-    out = []
-    for key, mean in means.items():
-        peers = [m for (c, _), m in means.items() if c == key[0] and m == m]
-        rank = 1 + (sum(m < mean for m in peers) if mean == mean else len(peers))
-        out.append(RankedRow(key[0], key[1], mean, diverged.get(key, 0.0), rank))
-    order = {c: i for i, c in enumerate(cases)}
-    return sorted(out, key=lambda r: (order[r.case], r.rank))
-
-
-def ranked_table(run_dir: RunDir, metric: str = "ise", channel: str = "pos3d") -> pd.DataFrame:
-    """Mean of one metric per case and controller, ranked within each case (1 = best)."""
-    import pandas as pd
-
-    m = run_dir.metrics
-    sel = m[(m.metric == metric) & (m.channel == channel)]
-    div = m[(m.metric == "diverged") & (m.channel == "run")]
-    table = sel.groupby(["case", "controller"], sort=False)["value"].mean().rename(metric)
-    diverged = div.groupby(["case", "controller"], sort=False)["value"].sum().rename("diverged")
-    out = pd.concat([table, diverged], axis=1).reset_index()
-    out["rank"] = out.groupby("case")[metric].rank(method="min", na_option="bottom").astype(int)
-    order = {c: i for i, c in enumerate(run_dir.manifest["cases"])}
-    out["_case"] = out["case"].map(order)
-    out = out.sort_values(["_case", "rank"], kind="stable").drop(columns="_case")
-    return out.reset_index(drop=True)
