@@ -24,7 +24,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bench_study
 
-from mfcbench.sim.batch import _SHARED_ARGS, RunSpec, simulate_runs
+from mfcbench.sim.batch import RunSpec, simulate_runs
+from mfcbench.sim.batch_arrays import SHARED_ARGS
 from mfcbench.sim.layout import vector_blocks
 from mfcbench.sim.loop import run_batch
 from mfcbench.sim.vector_loop import vector_loop
@@ -47,7 +48,7 @@ def _split(args: tuple[Any, ...]) -> None:
     """The vectorised loop on the parts simulate_runs makes of one group (vector_blocks)."""
     start = 0
     for n, block in vector_blocks(int(args[0].shape[0])):
-        part = tuple(a if k in _SHARED_ARGS else a[start : start + n] for k, a in enumerate(args))
+        part = tuple(a if k in SHARED_ARGS else a[start : start + n] for k, a in enumerate(args))
         vector_loop(*part, threads=1, block=block)
         start += n
 

@@ -19,7 +19,7 @@ from mfcbench.sensors.config import (
     POSITION_PRESETS,
     SensorSuite,
 )
-from mfcbench.sim import batch
+from mfcbench.sim import batch_arrays, threaded_loop
 from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
 
 from .control_helpers import controller
@@ -71,7 +71,7 @@ def test_results_do_not_depend_on_threads_chunks_or_the_batch() -> None:
     specs = _specs()
     one = simulate_runs(specs, threads=1)
     assert all(np.isfinite(r.metrics).any() for r in one)
-    assert len(batch._chunks(len(specs), 2)) > 2  # several chunks per thread
+    assert len(threaded_loop._chunks(len(specs), 2)) > 2  # several chunks per thread
     for threads in (2, 3):
         _same(simulate_runs(specs, threads=threads), one)
     # other batches: a subset in another order, and each run alone
@@ -122,10 +122,10 @@ def test_packing_kept_from_an_earlier_batch_equals_packing_anew() -> None:
     reference) gives the arrays of a first call: the same runs packed with the caches empty,
     then again with them full, and beside a plant equal to one of them but another object."""
     specs = _specs()
-    for cache in (batch._PACKED_PLANTS, batch._REFERENCE_SAMPLES):
+    for cache in (batch_arrays._PACKED_PLANTS, batch_arrays._REFERENCE_SAMPLES):
         cache.values.clear()
     first = _packed(specs)
-    assert batch._PACKED_PLANTS.values and batch._REFERENCE_SAMPLES.values
+    assert batch_arrays._PACKED_PLANTS.values and batch_arrays._REFERENCE_SAMPLES.values
     again = _packed(specs)
     ref = Trajectory3D(Circle((0, 0, 2), 1.5, 10.0, ramp_time=1.0), YawRate(0.2))  # _specs'
     twin = replace(specs[0], plant=replace(specs[0].plant), reference=ref)

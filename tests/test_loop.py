@@ -17,7 +17,7 @@ from mfcbench.metrics import EST_CHANNELS, M_DIVERGED, M_EST, M_ISE, N_TRACK, ti
 from mfcbench.references import ConstantYaw, Hover, Trajectory3D
 from mfcbench.scenario import build_spec, load_scenario, plan_tasks
 from mfcbench.sensors.config import HEADING_PRESETS, IMU_PRESETS, POSITION_PRESETS, SensorSuite
-from mfcbench.sim import batch
+from mfcbench.sim import batch_arrays
 from mfcbench.sim.batch import RunSpec, history_columns, simulate_runs
 from mfcbench.sim.contracts import LEVEL_THRUST_ATTITUDE
 
@@ -134,7 +134,7 @@ def test_thrust_attitude_level_through_the_shipped_inner_loop(
         opts[O_LEVEL_OUT] = LEVEL_THRUST_ATTITUDE
         return gains, opts, w
 
-    monkeypatch.setattr(batch, "pack_controller", pack_level2)
+    monkeypatch.setattr(batch_arrays, "pack_controller", pack_level2)
     level2 = simulate_runs(specs)
     for a, b in zip(direct, level2, strict=True):
         assert a.metrics[M_DIVERGED] == 0

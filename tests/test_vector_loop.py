@@ -23,6 +23,7 @@ from mfcbench.sensors.config import (
     SensorSuite,
 )
 from mfcbench.sim import batch as sb
+from mfcbench.sim import threaded_loop
 from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
 from mfcbench.sim.layout import VECTOR_BLOCK, route_runs, vector_blocks
 from mfcbench.sim.vector_loop import simulate_runs_vector, vector_loop, vector_support
@@ -256,7 +257,7 @@ def test_groups_go_to_blocks_with_at_most_one_part_filled() -> None:
 
 def test_thread_chunks_hold_whole_blocks() -> None:
     for nb, threads, block in ((20, 2, 4), (7, 3, 4), (100, 2, 16), (3, 2, 4), (9, 2, 1)):
-        chunks = sb._chunks(nb, threads, block)
+        chunks = threaded_loop._chunks(nb, threads, block)
         assert chunks[0][0] == 0 and chunks[-1][1] == nb
         assert all(a[1] == b[0] for a, b in itertools.pairwise(chunks))
         assert all((i1 - i0) % block == 0 for i0, i1 in chunks[:-1])

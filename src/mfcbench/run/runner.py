@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..metrics import M_DIVERGED, M_DIVERGED_AT, NM, tidy_rows
-from ..sim.batch import history_columns
+from ..sim.run_spec import history_columns
 from .executors import (
     BatchOutput,
     ExecutorError,

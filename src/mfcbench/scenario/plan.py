@@ -33,7 +33,7 @@ from ..disturbances import CompositeWind, DrydenTurbulence, SumProfile
 from ..disturbances.wind import PreparedWind
 from ..dynamics import indices as ix
 from ..dynamics.plant import Plant
-from ..sim.batch import RunSpec
+from ..sim.run_spec import RunSpec
 from .models import Scenario
 
 if TYPE_CHECKING:

@@ -52,7 +52,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Literal
 
 if TYPE_CHECKING:
-    from .batch import RunSpec
+    from .run_spec import RunSpec
 
 __all__ = ["LAYOUTS", "VECTOR_BLOCK", "VECTOR_MIN_RUNS", "Layout", "route_runs", "vector_blocks"]
 
