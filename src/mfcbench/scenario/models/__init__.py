@@ -38,7 +38,9 @@ report reference controller that is flown.
 
 One module per part of the file: base (shared field types), airframe, plant (and the
 integration grid), references, controllers, disturbances, sensing (sensors and estimation),
-latency, metrics, report, tuning, scenario (cases and the cross-field rules).
+latency, metrics, report, tuning, scenario (cases and the cross-field rules); the controller
+entries in controllers (the union), builtin_controllers, plugin_controller, gains,
+estimators, limits and rule_scale.
 """
 
 from .airframe import (
@@ -66,28 +68,16 @@ from .base import (
     ScalarOrVec3,
     Vec3,
 )
-from .controllers import (
+from .builtin_controllers import (
     AdrcController,
-    AlgebraicEstimator,
-    BandwidthGains,
-    ChannelValues,
-    ControllerSpec,
-    EstimatorSpec,
-    ExactEstimator,
-    ExplicitGains,
-    FiniteDifferenceEstimator,
-    GainEntry,
-    GainsSpec,
     IpidController,
-    LimitsSpec,
-    ObserverSpec,
     PidController,
-    PluginController,
     RmfcController,
     SlidingSpec,
     SmcController,
     SmcMfcController,
 )
+from .controllers import ControllerSpec
 from .disturbances import (
     ConstantProfileSpec,
     ConstantWindSpec,
@@ -103,9 +93,26 @@ from .disturbances import (
     WindSpec,
     WindStepsSpec,
 )
+from .estimators import (
+    AlgebraicEstimator,
+    EstimatorSpec,
+    ExactEstimator,
+    FiniteDifferenceEstimator,
+    ObserverSpec,
+)
+from .gains import (
+    CHANNEL_GROUPS,
+    BandwidthGains,
+    ChannelValues,
+    ExplicitGains,
+    GainEntry,
+    GainsSpec,
+)
 from .latency import LatencySpec
+from .limits import LimitsSpec
 from .metrics import MetricsSpec
 from .plant import EffectsSpec, PlantSpec, SimulationSpec
+from .plugin_controller import PluginController
 from .references import (
     CircleRef,
     ConstantYawRef,
