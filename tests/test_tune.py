@@ -108,14 +108,14 @@ def test_improves_a_bad_start_within_the_bounds(
 
 def test_search_space_of_every_law() -> None:
     from mfcbench.scenario.models import TuningSpec
-    from mfcbench.tune.procedure import _complete_entries
+    from mfcbench.tune.search_setup import complete_entries
 
     scn = load_scenario(Path(__file__).parents[1] / "scenarios" / "paper-study.yaml")
     # the shipped study derives its gains: the tuner starts from the derived values
     tuning = TuningSpec.model_validate(
         {"objective": {"metric": "pos3d.rmse"}, "train": {"seed": 1}, "holdout": {"seed": 2}}
     )
-    completed, _, skipped = _complete_entries(scn, tuning)
+    completed, _, skipped = complete_entries(scn, tuning)
     named = {e["name"]: e for e in completed if e["name"] not in skipped}
     spaces = {n: search_space(e) for n, e in named.items()}
     paths = {n: [p.path for p in s] for n, s in spaces.items()}
@@ -191,7 +191,7 @@ def test_derived_parts_are_written_in_and_tuned() -> None:
     """A controller that leaves its gains, sliding term or observer to the derived-gains rule
     is tuned from exactly what it would fly: the completed entry builds the same controller
     as ControllerSpec.config(nominal), and its search space holds the derived parts."""
-    from mfcbench.tune.procedure import _complete_entries
+    from mfcbench.tune.search_setup import complete_entries
 
     text = TUNE.read_text().split("controllers:")[0] + (
         "controllers:\n"
@@ -201,7 +201,7 @@ def test_derived_parts_are_written_in_and_tuned() -> None:
         + TUNE.read_text().split("disturbances:", 1)[1]
     )
     scn = loads_scenario(text, "derived.yaml")
-    entries, derived, skipped = _complete_entries(scn, scn.tuning)
+    entries, derived, skipped = complete_entries(scn, scn.tuning)
     assert derived == {
         "SMC-MFC": ["gains", "sliding", "estimator.filter_tau_s"],
         "ADRC": ["gains", "observer"],
@@ -232,7 +232,7 @@ def test_derived_parts_are_written_in_and_tuned() -> None:
 def test_geometric_mean_weighs_runs_by_their_relative_change() -> None:
     """geomean: exp(mean(log c)); halving a millimetre-level run counts as much as halving a
     metre-level one, where the mean sees only the large run. A bad name is located."""
-    from mfcbench.tune.procedure import aggregate
+    from mfcbench.tune.objective import aggregate
 
     assert aggregate([0.002, 0.8], "geomean") == pytest.approx(math.sqrt(0.002 * 0.8))
     assert aggregate([0.001, 0.8], "geomean") == pytest.approx(aggregate([0.002, 0.4], "geomean"))
