@@ -13,7 +13,7 @@ from mfcbench import Effects, Plant, make_airframe
 from mfcbench.airframe.parameters import PARAMETER_SETS
 from mfcbench.airframe.presets import PRESETS
 from mfcbench.control.config import ControllerConfig
-from mfcbench.control.margins import check_loops
+from mfcbench.control.loop_checks import check_loops
 from mfcbench.control.tuning import derive, derived_filter_tau
 from mfcbench.metrics import E_POS, M_DIVERGED, M_MAXABS, N_TRACK
 from mfcbench.references import Circle, ConstantYaw, Hover, SmoothStep, Trajectory3D
@@ -100,7 +100,7 @@ def test_crazyflie_derived_bandwidths_respect_the_motor(kind: str) -> None:
     and the shipped 12 rad/s would be refused for every law."""
     from dataclasses import replace
 
-    from mfcbench.control.margins import _with_bandwidth
+    from mfcbench.control.loop_checks import _with_bandwidth
 
     af = make_airframe("X4", "crazyflie")
     cfg = derive(_template(kind, af), af)

@@ -12,14 +12,9 @@ from scipy.optimize import brentq
 
 from mfcbench import Effects, Plant, make_airframe
 from mfcbench.control.config import ChannelGains, ControllerConfig
-from mfcbench.control.margins import (
-    PHASE_MARGIN_MIN_DEG,
-    LawModel,
-    _with_bandwidth,
-    attitude_loop,
-    loop_margin,
-    margins_of,
-)
+from mfcbench.control.law_phasors import LawModel
+from mfcbench.control.loop_checks import PHASE_MARGIN_MIN_DEG, _with_bandwidth, loop_margin
+from mfcbench.control.margins import attitude_loop, margins_of
 from mfcbench.references import ConstantYaw, SmoothStep, Trajectory3D
 from mfcbench.scenario import ScenarioError, load_scenario
 from mfcbench.sim.batch import RunSpec, history_columns, simulate_runs

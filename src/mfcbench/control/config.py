@@ -8,7 +8,7 @@ Rules checked, each error naming the controller, the channel and the rule:
 - iPID's constant gain alpha (eq. 23) must be > 0 when given (0: the nominal hover value).
 
 Gains left out are derived from the airframe by :mod:`mfcbench.control.tuning`; every loop is
-checked for its margins by :mod:`mfcbench.control.margins` (docs/tuning.md).
+checked for its margins by :mod:`mfcbench.control.loop_checks` (docs/tuning.md).
 """
 
 from __future__ import annotations
@@ -245,7 +245,7 @@ def sees_delivered_input(cfg: ControllerConfig) -> bool:
     """Whether the law's estimator subtracts the delivered input (the nominal motor's output,
     control.channel.delivered_inputs) rather than the command: the MFC estimate of F and ADRC's
     observer (:data:`INPUT_KINDS`) with ``estimator_input: delivered``. The kernel (through
-    :func:`delivered_lag`) and the loop margins (control.margins.law_model) both ask this."""
+    :func:`delivered_lag`) and the loop margins (control.loop_checks.law_model) both ask this."""
     return cfg.kind in INPUT_KINDS and cfg.estimator_input == "delivered"
 
 

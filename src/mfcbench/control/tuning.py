@@ -35,7 +35,7 @@ from ..airframe.allocation import Mixer
 from ..airframe.geometry import GRAVITY, Airframe
 from . import layout as L
 from .config import ChannelGains, ControllerConfig, hover_alpha
-from .margins import loop_margin
+from .loop_checks import loop_margin
 
 __all__ = [
     "BANDWIDTH_BOUNDS_RAD_S",

@@ -282,9 +282,9 @@ class Scenario(_Model):
 
     def _loop_problems(self, case: ResolvedCase, nominal: Airframe) -> list[tuple[Loc, str]]:
         """Derive what each controller leaves out (control.tuning) and check every loop's
-        margins (control.margins) on the plant this case simulates: motor lag of the full
+        margins (control.loop_checks) on the plant this case simulates: motor lag of the full
         model with rotor-speed inputs, none otherwise."""
-        from ...control.margins import refusals
+        from ...control.loop_checks import refusals
         from ...control.tuning import TuningError, alpha_ratios
 
         plant = case.plant
