@@ -7,6 +7,10 @@ histories are written atomically under ``parts/`` and ``histories/``; ``metrics.
 skips the runs already in ``parts/`` (after checking that the scenario, seed and sample count
 are the same; damaged parts are recomputed). One run at a time writes a folder
 (:mod:`mfcbench.run.lock`).
+
+The folder's preparation and resume checks are :mod:`mfcbench.run.output_folder`, its manifest
+:mod:`mfcbench.run.manifest`; this module plans the batches, writes each run's part as it comes
+back and assembles metrics.csv.
 """
 
 from __future__ import annotations

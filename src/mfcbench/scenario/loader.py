@@ -11,6 +11,9 @@ it; for an unknown key, the key itself; otherwise the value. Messages look like:
 
 When there are several errors, the first one by position is shown, followed by
 ``(and N more)``.
+
+The node tree is read by :mod:`mfcbench.scenario.yaml_tree`, the validation errors are worded
+by :mod:`mfcbench.scenario.validation_messages`; this module joins them.
 """
 
 from __future__ import annotations

@@ -11,6 +11,10 @@ the vectorised loop :mod:`mfcbench.sim.vector_loop` for the runs it takes, else 
 Threads: every run is simulated from its own seed with its own scratch, whatever else is in its
 chunk, so the results are bit for bit the same for any thread count, chunking and batch
 composition (tested).
+
+The parts: the run's description (:mod:`mfcbench.sim.run_spec`), the packing
+(:mod:`mfcbench.sim.batch_arrays`), the thread pool (:mod:`mfcbench.sim.threaded_loop`) and the
+plug-in runs (:mod:`mfcbench.sim.plugin_runs`); this module groups the runs and dispatches them.
 """
 
 from __future__ import annotations

@@ -35,6 +35,11 @@ depends on nothing but its own entry, its space and the shared settings (its own
 seeded alike, its own costs), so a controller tuned alone gets what it gets beside the others;
 the update is refused when the record was made with other settings (objective, budget,
 population, training set, optimiser seed).
+
+The parts: :mod:`~mfcbench.tune.objective`, :mod:`~mfcbench.tune.evaluation` (flying the
+candidates), :mod:`~mfcbench.tune.optimizer`, :mod:`~mfcbench.tune.search_setup` (each
+search's start and space) and :mod:`~mfcbench.tune.outputs` (the files written); this module
+runs them for every controller.
 """
 
 from __future__ import annotations
