@@ -2,7 +2,8 @@
 
 :func:`simulate_batch` is :func:`mfcbench.dynamics.plant.simulate` for a batch (different
 airframes, rotor counts, parameters, effects, initial states, commands and wind), computed by
-:mod:`mfcbench.dynamics.batch` with 8 vehicles per AVX-512 instruction and numba's threads.
+:mod:`mfcbench.dynamics.batch` with 8 vehicles per AVX-512 instruction and numba's threads;
+:func:`pack_batch` fills the rows of :mod:`mfcbench.dynamics.block_layout`.
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import batch as bk
+from . import block_layout as bl
 from . import indices as ix
+from .batch import batch_kernel
 from .plant import Plant, Trajectory, initial_state, pack_plant
 from .truth import truth_rows
 
@@ -68,8 +70,8 @@ def pack_batch(
     from each plant's :func:`mfcbench.dynamics.plant.pack_plant` (same values, effect bits as
     0/1 rows, padded rotor slots inactive)."""
     nb = len(plants)
-    pb = np.zeros((bk.NBP, nb))
-    rb = np.zeros((n_rotor_slots, bk.NBR, nb))
+    pb = np.zeros((bl.NBP, nb))
+    rb = np.zeros((n_rotor_slots, bl.NBR, nb))
     for b, plant in enumerate(plants):
         _check(plant, b)
         p, rot = pack_plant(plant)
@@ -79,23 +81,23 @@ def pack_batch(
             return 1.0 if flags & bit else 0.0
 
         motor = on(ix.EFFECT_MOTOR)
-        pb[bk.BP_MASS, b] = p[ix.P_MASS]
-        pb[bk.BP_IX : bk.BP_IX + 3, b] = p[ix.P_IX], p[ix.P_IY], p[ix.P_IZ]
-        pb[bk.BP_JR, b] = p[ix.P_JR]
-        pb[bk.BP_G, b] = p[ix.P_G]
-        pb[bk.BP_TAU, b] = p[ix.P_TAU] if motor else 1.0
-        pb[bk.BP_KH : bk.BP_KH + 5, b] = (
+        pb[bl.BP_MASS, b] = p[ix.P_MASS]
+        pb[bl.BP_IX : bl.BP_IX + 3, b] = p[ix.P_IX], p[ix.P_IY], p[ix.P_IZ]
+        pb[bl.BP_JR, b] = p[ix.P_JR]
+        pb[bl.BP_G, b] = p[ix.P_G]
+        pb[bl.BP_TAU, b] = p[ix.P_TAU] if motor else 1.0
+        pb[bl.BP_KH : bl.BP_KH + 5, b] = (
             p[ix.P_KH],
             p[ix.P_KZ],
             p[ix.P_KLIFT],
             p[ix.P_KFLAP],
             p[ix.P_KR],
         )
-        pb[bk.BP_CDA : bk.BP_CDA + 3, b] = p[ix.P_CDA_X], p[ix.P_CDA_Y], p[ix.P_CDA_Z]
-        pb[bk.BP_RHO, b] = p[ix.P_RHO]
-        pb[bk.BP_WMIN, b] = p[ix.P_OMEGA_MIN]
-        pb[bk.BP_WMAX, b] = p[ix.P_OMEGA_MAX]
-        pb[bk.BP_ON : bk.BP_ON + 6, b] = (
+        pb[bl.BP_CDA : bl.BP_CDA + 3, b] = p[ix.P_CDA_X], p[ix.P_CDA_Y], p[ix.P_CDA_Z]
+        pb[bl.BP_RHO, b] = p[ix.P_RHO]
+        pb[bl.BP_WMIN, b] = p[ix.P_OMEGA_MIN]
+        pb[bl.BP_WMAX, b] = p[ix.P_OMEGA_MAX]
+        pb[bl.BP_ON : bl.BP_ON + 6, b] = (
             on(ix.EFFECT_HUB_FORCE),
             on(ix.EFFECT_HUB_MOMENT),
             on(ix.EFFECT_AXIAL_DRAG),
@@ -103,18 +105,18 @@ def pack_batch(
             on(ix.EFFECT_FLAPPING),
             on(ix.EFFECT_ROLLING_MOMENT),
         )
-        pb[bk.BP_GYRO, b] = on(ix.EFFECT_GYRO)
-        pb[bk.BP_DRAG, b] = on(ix.EFFECT_FRAME_DRAG)
-        pb[bk.BP_MOTOR, b] = motor
+        pb[bl.BP_GYRO, b] = on(ix.EFFECT_GYRO)
+        pb[bl.BP_DRAG, b] = on(ix.EFFECT_FRAME_DRAG)
+        pb[bl.BP_MOTOR, b] = motor
         n = rot.shape[0]
         if n > n_rotor_slots:
             raise ValueError(f"plants[{b}] has {n} rotors, more than {n_rotor_slots} slots")
-        rb[:n, bk.BR_X, b] = rot[:, ix.R_X]
-        rb[:n, bk.BR_Y, b] = rot[:, ix.R_Y]
-        rb[:n, bk.BR_SPIN, b] = rot[:, ix.R_SPIN]
-        rb[:n, bk.BR_B, b] = rot[:, ix.R_B]
-        rb[:n, bk.BR_D, b] = rot[:, ix.R_D]
-        rb[:n, bk.BR_ACTIVE, b] = 1.0
+        rb[:n, bl.BR_X, b] = rot[:, ix.R_X]
+        rb[:n, bl.BR_Y, b] = rot[:, ix.R_Y]
+        rb[:n, bl.BR_SPIN, b] = rot[:, ix.R_SPIN]
+        rb[:n, bl.BR_B, b] = rot[:, ix.R_B]
+        rb[:n, bl.BR_D, b] = rot[:, ix.R_D]
+        rb[:n, bl.BR_ACTIVE, b] = 1.0
     return pb, rb
 
 
@@ -183,7 +185,7 @@ def simulate_batch(
         dist[:, off : off + 3, :] = _per_vehicle(val, nb, k, name).transpose(1, 2, 0)
     nrec = k * substeps // stride + 1
     out = np.empty((nrec, nx, nb))
-    bk.batch_kernel(nr)(pb, rb, x, cmd, dist, dt, substeps, stride, out, threads)
+    batch_kernel(nr)(pb, rb, x, cmd, dist, dt, substeps, stride, out, threads)
     state = np.ascontiguousarray(out.transpose(2, 0, 1))
     truth = np.empty((nb, nrec, ix.NT))
     for b, plant in enumerate(plist):

@@ -221,8 +221,8 @@ def derivatives(x, p, rot, cmd, dist, omega, dx):
     omega (n,) is scratch, left holding the rotor speeds. One pass over the rotors gathers
     the inputs of eqs. (12)-(15) and every aerodynamic term (:func:`rotor_terms`),
     accumulated in scalars (array writes inside the loop defeat LLVM's alias analysis and cost
-    a factor of ~2), then :func:`rigid_body`; the vectorised batch kernel
-    (:mod:`mfcbench.dynamics.batch`) calls the same pieces. Rotor speed commands and motor
+    a factor of ~2), then :func:`rigid_body`; the vectorised block step
+    (:mod:`mfcbench.dynamics.block_rk4`) calls the same pieces. Rotor speed commands and motor
     states are clipped to [Omega_min, Omega_max], as an ESC does."""
     m = p[P_MASS]
     ix = p[P_IX]
