@@ -34,7 +34,7 @@ from mfcbench.disturbances import (
     WindSteps,
     dryden_psd,
 )
-from mfcbench.disturbances.wind import _second_order
+from mfcbench.disturbances.dryden_discretisation import _second_order
 
 KNOT = 0.514444  # m/s
 FOOT = 0.3048  # m

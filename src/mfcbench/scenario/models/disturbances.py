@@ -22,7 +22,7 @@ from ...disturbances import (
     WindSteps,
 )
 from ...disturbances.profiles import Profile
-from ...disturbances.wind import WindModel
+from ...disturbances.wind_model import WindModel
 from ..errors import RuleError
 from .base import NonNeg, NonNegScalarOrVec3, Pos, ScalarOrVec3, Vec3, _Buildable, _Model
 
