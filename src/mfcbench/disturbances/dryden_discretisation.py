@@ -93,14 +93,6 @@ def _filters_fast(tau: tuple[float, float, float], z0: FloatArray, innov: FloatA
     return out
 
 
-def _filters_loop(
-    tau_u: FloatArray, tau_v: FloatArray, tau_w: FloatArray, z0: FloatArray, innov: FloatArray
-) -> FloatArray:
-    """Time-varying coefficients (one set per step), plain recursion."""
-    coeffs = _loop_coefficients(np.column_stack([tau_u, tau_v, tau_w]))
-    return _recursion(coeffs, np.asarray(z0, np.float64), innov)
-
-
 def _loop_coefficients(tau: FloatArray) -> FloatArray:
     """The (N-1, 16) rows of ``_recursion`` for the (N-1, 3) normalised steps tau (u, v, w)."""
     a_u, b_u = _first_order(tau[:, 0])
@@ -126,7 +118,7 @@ def _loop_coefficients(tau: FloatArray) -> FloatArray:
 @kernel
 def _recursion(coeffs, z0, innov):
     """The time-varying Dryden recursion over (N-1, 16) coefficient rows (a_u, b_u, Phi_v,
-    L_v, Phi_w, L_w as in ``_filters_loop``) and (N-1, 5) unit innovations -> (N, 3)."""
+    L_v, Phi_w, L_w of ``_loop_coefficients``) and (N-1, 5) unit innovations -> (N, 3)."""
     n = innov.shape[0] + 1
     out = np.empty((n, 3))
     xu = z0[0]

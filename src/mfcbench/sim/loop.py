@@ -22,7 +22,8 @@ Per run b and simulation step k (t = k dt), in this order (array contracts in
                  row every history stride; divergence check (non-finite state, tilt,
                  position error)
 
-The loop knows nothing of scenarios or files; :mod:`mfcbench.sim.batch` builds its arrays.
+The loop knows nothing of scenarios or files; :mod:`mfcbench.sim.batch_arrays` builds its
+arrays.
 """
 
 from __future__ import annotations
