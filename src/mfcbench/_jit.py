@@ -8,7 +8,10 @@ debugging with pdb or print (tests compare both paths to 1e-12).
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any, TypeVar
 
 import numba
@@ -144,4 +147,51 @@ def cache_closure(dispatcher: F) -> F:
         cache: Any = getattr(disp, "_cache", None)
         if cache is not None and type(cache).__name__ != "NullCache":  # cache=True
             setattr(disp, "_cache", ClosureCache(disp.py_func))  # noqa: B010
+    return dispatcher
+
+
+def _lock_path() -> Path:
+    """The compile lock's file: in NUMBA_CACHE_DIR when set (numba's cache is there), else in
+    this package's ``__pycache__`` (numba's cache of the package's kernels)."""
+    root = os.environ.get("NUMBA_CACHE_DIR")
+    folder = Path(root) if root else Path(__file__).parent / "__pycache__"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / "mfcbench-compile.lock"
+
+
+@contextmanager
+def compile_lock() -> Iterator[None]:
+    """Hold the machine's kernel-compile lock (an exclusive ``flock``; other processes wait).
+    numba's on-disk cache is not safe for processes that compile and save the same kernel at
+    once: an index entry written by one can name a data file that another wrote for another
+    variant, and a later process loads the wrong machine code (numba issues 4807 and 10128;
+    seen here as a kernel whose runs all diverged at the first step, then a heap corruption).
+    Warm-ups therefore compile under this lock, one process after the other; a process that
+    waited finds the kernels cached and loads them. Without ``fcntl`` (not POSIX) or a
+    writable cache folder, no lock."""
+    try:
+        import fcntl
+
+        handle = open(_lock_path(), "a+")  # held for the duration of the block
+    except (ImportError, OSError):
+        yield
+        return
+    with handle:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
+
+def compiled_for(dispatcher: Any, *args: Any) -> Any:
+    """``dispatcher``, with its machine code for the types of ``args`` compiled or loaded from
+    the on-disk cache under :func:`compile_lock` when this process does not hold it yet (the
+    first call of a kernel in a process; later calls only look the types up). So processes that
+    start at once on a machine whose cache lacks the kernel compile it one after another, and
+    the later ones load what the first saved."""
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig not in dispatcher.overloads:
+        with compile_lock():
+            dispatcher.compile(sig)
     return dispatcher

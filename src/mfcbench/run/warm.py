@@ -53,6 +53,7 @@ def warm_up_scenario(
     each whole case, one warm-up (:func:`mfcbench.sim.warmup.warm_up`) per set of them that
     holds a kernel no earlier one did. ``missing_only``: only the sets not in the cache
     already (the runner, before local workers start: none of them then compiles)."""
+    from .._jit import compile_lock
     from ..scenario import build_spec, loads_scenario, plan_tasks
     from ..sim.warmup import kernel_names, kernels_cached, warm_up
 
@@ -71,13 +72,14 @@ def warm_up_scenario(
                 batches[tuple(names)] = batch
                 named.update(names)
     done: list[WarmedUp] = []
-    for kernels, batch in batches.items():
-        t0 = time.perf_counter()
-        cached = kernels_cached(batch)
-        if cached and missing_only:
-            continue
-        warm_up(batch)
-        done.append(WarmedUp(list(kernels), cached, time.perf_counter() - t0))
-        if progress is not None:
-            progress(done[-1])
+    with compile_lock():  # another process warming up at once waits, then finds them cached
+        for kernels, batch in batches.items():
+            t0 = time.perf_counter()
+            cached = kernels_cached(batch)
+            if cached and missing_only:
+                continue
+            warm_up(batch)
+            done.append(WarmedUp(list(kernels), cached, time.perf_counter() - t0))
+            if progress is not None:
+                progress(done[-1])
     return done
