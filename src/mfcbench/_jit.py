@@ -164,8 +164,9 @@ def compile_lock() -> Iterator[None]:
     """Hold the machine's kernel-compile lock (an exclusive ``flock``; other processes wait).
     numba's on-disk cache is not safe for processes that compile and save the same kernel at
     once: an index entry written by one can name a data file that another wrote for another
-    variant, and a later process loads the wrong machine code (numba issues 4807 and 10128;
-    seen here as a kernel whose runs all diverged at the first step, then a heap corruption).
+    variant, and a later process loads the wrong machine code (reported upstream:
+    github.com/numba/numba/issues/4807 and /10128; a cache written here while other processes
+    compiled from the same checkout held a kernel whose runs all diverged at the first step).
     Warm-ups therefore compile under this lock, one process after the other; a process that
     waited finds the kernels cached and loads them. Without ``fcntl`` (not POSIX) or a
     writable cache folder, no lock."""
