@@ -190,7 +190,9 @@ def compiled_for(dispatcher: Any, *args: Any) -> Any:
     the on-disk cache under :func:`compile_lock` when this process does not hold it yet (the
     first call of a kernel in a process; later calls only look the types up). So processes that
     start at once on a machine whose cache lacks the kernel compile it one after another, and
-    the later ones load what the first saved."""
+    the later ones load what the first saved. Under ``NUMBA_DISABLE_JIT=1``, the function."""
+    if not isinstance(dispatcher, numba.core.dispatcher.Dispatcher):
+        return dispatcher  # NUMBA_DISABLE_JIT=1: the Python function itself
     sig = tuple(numba.typeof(a) for a in args)
     if sig not in dispatcher.overloads:
         with compile_lock():

@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import cache_closure
+from .._jit import cache_closure, compiled_for
 from .block_layout import *  # noqa: F403 (every row name, read as batch.* by the closed loop)
 from .block_layout import BLOCK, NBP, NBR, scratch_layout, scratch_rows
 from .block_rk4 import MAX_ROTORS, make_rk4_block, make_rk4_parts
@@ -145,7 +145,8 @@ class BatchKernel:
 
         def work(t: int) -> None:
             scratch = np.empty(self.scratch_rows * BLOCK)
-            self.blocks(*args, cuts[t], cuts[t + 1], scratch)
+            call = (*args, cuts[t], cuts[t + 1], scratch)
+            compiled_for(self.blocks, *call)(*call)  # compiled or loaded under the compile lock
 
         if nt == 1:
             work(0)
