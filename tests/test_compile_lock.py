@@ -49,7 +49,7 @@ def test_a_second_process_waits_for_the_first_to_release_the_lock(tmp_path: Path
     assert (tmp_path / "mfcbench-compile.lock").exists()
 
 
-def test_compiled_for_compiles_under_the_lock_once_per_process_and_types(
+def test_a_cached_closure_compiles_under_the_lock_once_per_process_and_types(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
@@ -66,9 +66,30 @@ def test_compiled_for_compiles_under_the_lock_once_per_process_and_types(
     def twice(x):  # type: ignore[no-untyped-def]
         return 2 * x
 
-    assert _jit.compiled_for(twice, 3)(3) == 6
-    assert _jit.compiled_for(twice, 4)(4) == 8  # int64 again: already compiled, no lock
+    twice = _jit.cache_closure(twice)
+    assert twice(3) == 6
+    assert twice(4) == 8  # int64 again: already compiled, no lock
     assert len(taken) == 1
     assert (numba.int64,) in twice.overloads
-    assert _jit.compiled_for(twice, 1.5)(1.5) == 3.0  # a new type: compiled under the lock
+    assert twice(1.5) == 3.0  # a new type: compiled under the lock
     assert len(taken) == 2
+
+
+def test_the_lock_is_reentrant_within_a_thread(tmp_path: Path) -> None:
+    """A warm-up holds the lock while its kernels compile under it: a second flock of the same
+    file by this process would wait for itself."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    code = (
+        "from mfcbench._jit import compile_lock\n"
+        "with compile_lock():\n"
+        "    with compile_lock():\n"
+        "        print('inner')\n"
+        "    print('outer')\n"
+        "with compile_lock():\n"
+        "    print('again')\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["inner", "outer", "again"]

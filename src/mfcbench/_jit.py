@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -135,7 +136,8 @@ def cache_closure(dispatcher: F) -> F:
     anew in every process: each process missed the cache and compiled the kernel again (about
     25 s of CPU per vectorised-loop kernel). This keys it on what the variables are instead
     (:func:`_stable_token`: the closure's and every nested compiled function's bytecode and
-    constants, numbers by value), which also notices an edit of a nested function's body."""
+    constants, numbers by value), which also notices an edit of a nested function's body.
+    Its compilations (and cache loads) run under :func:`compile_lock`."""
     from numba.core.caching import FunctionCache
 
     class ClosureCache(FunctionCache):
@@ -147,6 +149,13 @@ def cache_closure(dispatcher: F) -> F:
         cache: Any = getattr(disp, "_cache", None)
         if cache is not None and type(cache).__name__ != "NullCache":  # cache=True
             setattr(disp, "_cache", ClosureCache(disp.py_func))  # noqa: B010
+        compile_types = disp.compile  # numba calls it for argument types it has no code for
+
+        def compile_locked(sig: Any) -> Any:
+            with compile_lock():
+                return compile_types(sig)
+
+        setattr(disp, "compile", compile_locked)  # noqa: B010
     return dispatcher
 
 
@@ -159,6 +168,9 @@ def _lock_path() -> Path:
     return folder / "mfcbench-compile.lock"
 
 
+_HELD = threading.local()  # how deep this thread is inside compile_lock
+
+
 @contextmanager
 def compile_lock() -> Iterator[None]:
     """Hold the machine's kernel-compile lock (an exclusive ``flock``; other processes wait).
@@ -167,9 +179,19 @@ def compile_lock() -> Iterator[None]:
     variant, and a later process loads the wrong machine code (reported upstream:
     github.com/numba/numba/issues/4807 and /10128; a cache written here while other processes
     compiled from the same checkout held a kernel whose runs all diverged at the first step).
-    Warm-ups therefore compile under this lock, one process after the other; a process that
-    waited finds the kernels cached and loads them. Without ``fcntl`` (not POSIX) or a
-    writable cache folder, no lock."""
+    Every :func:`cache_closure` kernel compiles (or loads) under it, and warm-ups hold it while
+    they compile, one process after the other; a process that waited finds the kernels cached
+    and loads them. Re-entrant within a thread (a warm-up's kernels compile inside its hold: a
+    second ``flock`` of the same file would wait for this very process). Without ``fcntl`` (not
+    POSIX) or a writable cache folder, no lock."""
+    depth = getattr(_HELD, "depth", 0)
+    if depth:
+        _HELD.depth = depth + 1
+        try:
+            yield
+        finally:
+            _HELD.depth = depth
+        return
     try:
         import fcntl
 
@@ -179,22 +201,9 @@ def compile_lock() -> Iterator[None]:
         return
     with handle:
         fcntl.flock(handle.fileno(), fcntl.LOCK_EX)
+        _HELD.depth = 1
         try:
             yield
         finally:
+            _HELD.depth = 0
             fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
-
-
-def compiled_for(dispatcher: Any, *args: Any) -> Any:
-    """``dispatcher``, with its machine code for the types of ``args`` compiled or loaded from
-    the on-disk cache under :func:`compile_lock` when this process does not hold it yet (the
-    first call of a kernel in a process; later calls only look the types up). So processes that
-    start at once on a machine whose cache lacks the kernel compile it one after another, and
-    the later ones load what the first saved. Under ``NUMBA_DISABLE_JIT=1``, the function."""
-    if not isinstance(dispatcher, numba.core.dispatcher.Dispatcher):
-        return dispatcher  # NUMBA_DISABLE_JIT=1: the Python function itself
-    sig = tuple(numba.typeof(a) for a in args)
-    if sig not in dispatcher.overloads:
-        with compile_lock():
-            dispatcher.compile(sig)
-    return dispatcher

@@ -30,15 +30,14 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import cache_closure, compiled_for
+from .._jit import cache_closure
 from .block_layout import *  # noqa: F403 (every row name, read as batch.* by the closed loop)
 from .block_layout import BLOCK, NBP, NBR, scratch_layout, scratch_rows
 from .block_rk4 import MAX_ROTORS, make_rk4_block, make_rk4_parts
 from .indices import ND, NX_BODY
 
 # the block layout and the block RK4 step are re-exported here: the vectorised closed loop
-# (mfcbench.sim.vector_loop, vector_stages) reads them as batch.* (_scratch_rows included)
-_scratch_rows = scratch_rows
+# (mfcbench.sim.vector_loop, vector_stages) reads them as batch.*
 
 __all__ = [
     "BLOCK",
@@ -145,8 +144,7 @@ class BatchKernel:
 
         def work(t: int) -> None:
             scratch = np.empty(self.scratch_rows * BLOCK)
-            call = (*args, cuts[t], cuts[t + 1], scratch)
-            compiled_for(self.blocks, *call)(*call)  # compiled or loaded under the compile lock
+            self.blocks(*args, cuts[t], cuts[t + 1], scratch)
 
         if nt == 1:
             work(0)

@@ -34,7 +34,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import cache_closure, compiled_for
+from .._jit import cache_closure
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import attitude_stage, built_in_command, cascade_init
 from ..control.layout import NCS
@@ -257,8 +257,6 @@ def run_batch(
         # the run's step events of the reference (a view made here: a leaf kernel cannot)
         n_ev = int(mplan[b, MP_NEV])
         steps_b = mplan[b, MP_EV : MP_EV + n_ev * NSE].reshape((n_ev, NSE))
-        if b == 0:  # compiled (or loaded) under the machine's compile lock
-            compiled_for(fly_run, b, *shared, *scratch, steps_b)
         fly_run(b, *shared, *scratch, steps_b)
 
 

@@ -45,7 +45,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from .._jit import cache_closure, compiled_for
+from .._jit import cache_closure
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import built_in_command, cascade_init
 from ..control.plugin_config import PluginControllerConfig
@@ -661,16 +661,15 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
     )
 
     def work(t: int) -> None:
-        scratch = np.zeros(bk._scratch_rows(nmax) * vb)
+        scratch = np.zeros(bk.scratch_rows(nmax) * vb)
         lanes = vs.lane_arrays(
             vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2], *depths
         )
-        call = (
+        run(
             cuts[t], cuts[t + 1], p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3,
             theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, sp, ep, seeds, lim,
             mplan, out_metrics, out_hist, scratch, *lanes,
         )  # fmt: skip
-        compiled_for(run, *call)(*call)  # compiled (or loaded) under the machine's compile lock
 
     if nt == 1:
         work(0)
