@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pytest
 
+from mfcbench.angles import attitude_error_angle
 from mfcbench.metrics import (
     ERROR_CHANNELS,
     EST_CHANNELS,
@@ -236,3 +238,37 @@ metrics: {steady_state_from_s: 2.5}
     over = ((p[after] - p1) @ (p1 - p0)).max() / amp**2
     assert over > 0.005 and t[outside][-1] - 0.5 > 1.0  # a real overshoot, after the ramp
     assert rows[("pos3d", "overshoot")] == pytest.approx(max(over, 0.0), rel=1e-9, abs=1e-15)
+
+
+@numba.njit(cache=True)
+def _attitude_errors(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    for k in range(a.shape[0]):
+        out[k] = attitude_error_angle(a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2])
+
+
+def test_attitude_error_angle_is_the_rotation_between_the_attitudes() -> None:
+    """Equal angles (zeros of either sign on either side) are one attitude: exactly 0. A yaw
+    step d after the eq. (1) rotation R = R_z(psi) R_y(theta) R_x(phi) is a rotation by |d|
+    about the world z axis; a roll step d is one by |d| about the body x axis: the angle is |d|
+    whatever the attitude (to rounding, relative 1e-9 down to d = 1e-6 rad)."""
+    rng = np.random.default_rng(3)
+    a = np.concatenate(
+        [
+            rng.uniform(-0.3, 0.3, (2000, 3)),
+            rng.uniform(-1.4, 1.4, (2000, 3)),
+            rng.choice([0.0, -0.0, 1e-300, np.pi, -np.pi / 2], (200, 3)),
+        ]
+    )
+    b = a.copy()
+    b[a == 0.0] = -a[a == 0.0]
+    out = np.empty(a.shape[0])
+    _attitude_errors(a, b, out)
+    assert np.all(out == 0.0)
+    a = a[:4000]
+    d = rng.choice([-1.0, 1.0], a.shape[0]) * 10.0 ** rng.uniform(-6, 0, a.shape[0])
+    for axis in (0, 2):  # roll (body x) and yaw (world z)
+        b = a.copy()
+        b[:, axis] += d
+        out = np.empty(a.shape[0])
+        _attitude_errors(a, b, out)
+        np.testing.assert_allclose(out, np.abs(d), rtol=1e-9)

@@ -13,7 +13,15 @@ import pytest
 
 from mfcbench import Effects, Plant, make_airframe
 from mfcbench.estimation.config import EstimatorConfig
-from mfcbench.metrics import M_DIVERGED, M_HAS_STEP, M_SAT_FRACTION, M_SS_DURATION
+from mfcbench.metrics import (
+    EST_CHANNELS,
+    M_DIVERGED,
+    M_EST,
+    M_HAS_STEP,
+    M_SAT_FRACTION,
+    M_SS_DURATION,
+    N_TRACK,
+)
 from mfcbench.references import Circle, SmoothStep, Trajectory3D, YawRate
 from mfcbench.sensors.config import (
     BARO_PRESETS,
@@ -82,6 +90,8 @@ def test_equals_the_staged_loop_bit_for_bit(staged: list[RunResult]) -> None:
     for s, a, b in zip(specs, staged, vec, strict=True):
         assert a.metrics[M_DIVERGED] == 0.0
         assert _same(a, b), (s.controller.kind, s.fault_time_s, s.actuator_delay_s)
+        # ideal sensing without noise: the estimate is the true state, every error exactly 0
+        assert np.all(a.metrics[M_EST : M_EST + len(EST_CHANNELS) * N_TRACK] == 0.0)
     # the step run exercises the saturated allocation, step events and the window
     last = staged[-1].metrics
     assert 0.0 < last[M_SAT_FRACTION] < 1.0

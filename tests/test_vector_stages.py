@@ -14,7 +14,7 @@ import numpy as np
 
 from mfcbench import make_airframe
 from mfcbench.airframe.allocation import Mixer, allocation_stage
-from mfcbench.angles import attitude_error_angle, attitude_error_angle_equal, wrap_angle
+from mfcbench.angles import wrap_angle
 from mfcbench.sim.contracts import LEVEL_U
 from mfcbench.sim.vector_stages import allocation_lane
 
@@ -47,34 +47,6 @@ def test_wrap_angle_equals_pythons_modulo_bit_for_bit() -> None:
     nan = np.isnan(ref)
     same_bits = out.view(np.int64) == ref.view(np.int64)
     assert np.all(same_bits | (nan & np.isnan(out)))
-
-
-@numba.njit(cache=True)
-def _att_both(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    for k in range(a.shape[0]):
-        out[k, 0] = attitude_error_angle_equal(a[k, 0], a[k, 1], a[k, 2])
-        out[k, 1] = attitude_error_angle(a[k, 0], a[k, 1], a[k, 2], b[k, 0], b[k, 1], b[k, 2])
-
-
-def test_attitude_error_of_equal_angles_from_one_quaternion_bit_for_bit() -> None:
-    """Angles (with zeros of either sign on either side: -0.0 == +0.0) from hover to tumbling:
-    the one-quaternion error equals attitude_error_angle(a, b) for b == a bit for bit, and is
-    not zero in general (the rounding of q_a^* q_b), so no constant would do."""
-    rng = np.random.default_rng(3)
-    a = np.concatenate(
-        [
-            rng.uniform(-0.3, 0.3, (4000, 3)),
-            rng.uniform(-4.0, 4.0, (4000, 3)),
-            rng.choice([0.0, -0.0, 1e-300, math.pi, -math.pi / 2], (200, 3)),
-        ]
-    )
-    b = a.copy()
-    b[a == 0.0] = -a[a == 0.0]  # the other zero
-    assert np.all(a == b)
-    out = np.empty((a.shape[0], 2))
-    _att_both(a, b, out)
-    assert np.array_equal(out[:, 0].view(np.int64), out[:, 1].view(np.int64))
-    assert np.count_nonzero(out[:, 1]) > 100
 
 
 @numba.njit(cache=True)

@@ -38,20 +38,17 @@ def euler_rates(phi, theta, p, q, r):
 @leaf_kernel
 def attitude_error_angle(phi_a, theta_a, psi_a, phi_b, theta_b, psi_b):
     """Angle [rad] of the rotation between two attitudes given as eq. (1) Euler angles:
-    2 atan2(|v|, |w|) of the quaternion q_a^* q_b, q = q_z(psi) q_y(theta) q_x(phi)."""
+    2 atan2(|v|, |w|) of the quaternion q_a^* q_b, q = q_z(psi) q_y(theta) q_x(phi).
+
+    Equal angles (as values: +0.0 == -0.0) are one attitude, and the angle is exactly 0: the
+    product q_a^* q_b of two rounded quaternions would leave a rounding residue of about 1e-17
+    rad (the estimation error of ideal sensing would not be zero), and costs six sines and
+    cosines and an arctangent at every controller sample."""
+    if phi_a == phi_b and theta_a == theta_b and psi_a == psi_b:
+        return 0.0
     w1, x1, y1, z1 = _quat(phi_a, theta_a, psi_a)
     w2, x2, y2, z2 = _quat(phi_b, theta_b, psi_b)
     return _relative_angle(w1, x1, y1, z1, w2, x2, y2, z2)
-
-
-@leaf_kernel
-def attitude_error_angle_equal(phi, theta, psi):
-    """:func:`attitude_error_angle` of two attitudes with equal angles, bit for bit, from one
-    quaternion (half the trigonometric calls). Angles equal as values (+0.0 == -0.0) give
-    quaternions equal up to the sign of zero components, and the result depends on those only
-    through squares and abs: the same number. Not zero in general (rounding in q_a^* q_b)."""
-    w, x, y, z = _quat(phi, theta, psi)
-    return _relative_angle(w, x, y, z, w, x, y, z)
 
 
 @inline_leaf

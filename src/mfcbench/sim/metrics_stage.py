@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from .._jit import inline_leaf, leaf_kernel
-from ..angles import attitude_error_angle, attitude_error_angle_equal, wrap_angle
+from ..angles import attitude_error_angle, wrap_angle
 from ..metrics import (
     E_PHI,
     E_POS,
@@ -151,22 +151,10 @@ def estimation_errors(metrics, b, ms, xhat, truth, t, ee, ee_prev):
     for k in range(3):
         ee[EE_POS + k] = xhat[XH_POS + k] - truth[T_POS + k]
         ee[EE_VEL + k] = xhat[XH_VEL + k] - truth[T_VEL + k]
-    if (
-        xhat[XH_EUL] == truth[T_EUL]
-        and xhat[XH_EUL + 1] == truth[T_EUL + 1]
-        and xhat[XH_EUL + 2] == truth[T_EUL + 2]
-    ):
-        # equal angles (ideal sensing without noise): the same number from one quaternion
-        ee[EE_ATT] = attitude_error_angle_equal(xhat[XH_EUL], xhat[XH_EUL + 1], xhat[XH_EUL + 2])
-    else:
-        ee[EE_ATT] = attitude_error_angle(
-            xhat[XH_EUL],
-            xhat[XH_EUL + 1],
-            xhat[XH_EUL + 2],
-            truth[T_EUL],
-            truth[T_EUL + 1],
-            truth[T_EUL + 2],
-        )
+    ee[EE_ATT] = attitude_error_angle(
+        xhat[XH_EUL], xhat[XH_EUL + 1], xhat[XH_EUL + 2], truth[T_EUL], truth[T_EUL + 1],
+        truth[T_EUL + 2],
+    )  # fmt: skip
     n_pos = 0.0
     n_vel = 0.0
     for k in range(3):
