@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import math
 
-from .._jit import piece
+from .. import trig
+from .._jit import inline_leaf, piece
 
 __all__ = [
     "euler_rates",
@@ -68,19 +69,21 @@ def quat_to_rot(qw, qx, qy, qz):
     )
 
 
-@piece
+@inline_leaf
 def rot_to_euler(r00, r10, r20, r21, r22):
     """(phi, theta, psi) of eq. (1) from the entries of R: theta = atan2(-r20, hypot(r00, r10))
     (accurate near +-pi/2, where asin is not), phi = atan2(r21, r22), psi = atan2(r10, r00) in
     [-pi, pi]. At theta = +-pi/2 exactly only phi -/+ psi is defined; psi = 0 is returned there
-    only if r00 = r10 = 0 (atan2(0, 0) = 0)."""
-    theta = math.atan2(-r20, math.sqrt(r00 * r00 + r10 * r10))
-    phi = math.atan2(r21, r22)
-    psi = math.atan2(r10, r00)
+    only if r00 = r10 = 0 (atan2(0, 0) = 0). atan2 is :func:`mfcbench.trig.atan2`: the same bits
+    on every machine. Inlined at numba IR level: as a piece, too large for LLVM's inliner, it
+    stayed a call, and a loop over lanes calling it ran scalar."""
+    theta = trig.atan2(-r20, math.sqrt(r00 * r00 + r10 * r10))
+    phi = trig.atan2(r21, r22)
+    psi = trig.atan2(r10, r00)
     return phi, theta, psi
 
 
-@piece
+@inline_leaf
 def quat_to_euler(qw, qx, qy, qz):
     """(phi, theta, psi) of eq. (1) from a quaternion (any norm)."""
     r00, _, _, r10, _, _, r20, r21, r22 = quat_to_rot(qw, qx, qy, qz)

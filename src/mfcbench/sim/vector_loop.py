@@ -19,7 +19,8 @@ loop's order:
               clip) -> the block's command rows (with k1 evaluated: its motor rows again under
               the new command, as plant_command_changed; a run without motor lag or with a
               rotor fault at this step has the whole step evaluated again)
-    block:    RK4 step of eqs. (1)-(10) for all runs (vectorised, bit-identical to rk4_step)
+    block:    RK4 step of eqs. (1)-(10) for all runs (vectorised, bit-identical to rk4_step),
+              then the Euler angles of every run's quaternion (one loop over the lanes)
     each run: truth (plant stage), tracking metrics on the true state, history, divergence
 
 Every stage is the staged loop's own kernel called with the same arrays, so each run's metrics
@@ -134,7 +135,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
     rk4_block = bk.make_rk4_block(nr, vb)
     rk4_stage, rk4_finish = bk.make_rk4_parts(nr, vb)
     load_rotors, load_params = vs.make_loaders(nr, vb)
-    truth_lane = vs.make_truth_lane(nr, vb)
+    euler_block, truth_lane = vs.make_truth_lane(nr, vb)
     spf_lane, acc_lane, motor_rows_lane = vs.make_accel_lanes(nr, vb)
     ncmd = max(nr, 4)
 
@@ -209,6 +210,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
         xinit,
         cqueue,
         cmd_due,
+        eul,
     ):
         """Simulate the runs of blocks first .. last - 1 (block c: runs c vb .. c vb + vb - 1;
         lanes past the batch repeat its last run and are not processed). Arguments as
@@ -536,6 +538,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                         for i in range(nr):
                             s[(s_c + i) * vb + j] = omega_hold[j, i]
                 t1 = (step + 1) * dt
+                euler_block(s, eul)
                 alive = 0
                 for j in range(nj):
                     if lf[j, LF_ACTIVE] < 0.5:
@@ -544,8 +547,8 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                     rot_b = rot_fault[b] if lf[j, LF_FAULTED] > 0.5 else rot[b]
                     tj = truth[j]
                     finite = truth_lane(
-                        s, j, li[j, vs.LI_NROT], li[j, vs.LI_MOTOR] == 1, rot_b, omega_in[j], tj,
-                        rotor[j], li[j, vs.LI_RATES] == 1,
+                        s, j, li[j, vs.LI_NROT], li[j, vs.LI_MOTOR] == 1, rot_b, omega_in[j],
+                        eul, tj, rotor[j], li[j, vs.LI_RATES] == 1,
                     )  # fmt: skip
                     ref = refs[ref_id[b]]
                     ej = e[j]

@@ -189,9 +189,15 @@ def make_loaders(nr: int, vb: int) -> tuple[Any, Any]:
     return load_rotors, load_params
 
 
-def make_truth_lane(nr: int, vb: int) -> Any:
-    """``truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor, rates) -> finite``:
-    plant_truth of the full model for lane j of the block scratch s (state rows at ``s_x``):
+def make_truth_lane(nr: int, vb: int) -> tuple[Any, Any]:
+    """``(euler_block, truth_lane)``. ``euler_block(s, eul)``: the Euler angles (phi, theta,
+    psi) [rad] of eq. (1) of every lane's state quaternion in the block scratch s, into eul
+    (3, vb): one loop over the lanes, which LLVM vectorises (the arctangents are
+    :func:`mfcbench.trig.atan2`, no libm call; angle-major rows, because stores interleaved by
+    lane, eul (vb, 3), kept the loop scalar), the same function of the same numbers as the
+    staged loop's plant stage: the same bits. ``truth_lane(s, j, n, motor, rot_b, omega_in,
+    eul, truth, rotor, rates) -> finite``: plant_truth of the full model for lane j of the
+    block scratch s (state rows at ``s_x``) with its angles eul[:, j] from euler_block:
     truth (NT,) slots T_POS .. T_SPF and T_POWER [W], rotor (nr,) the rotor speeds that act
     [rad/s]; False when the state holds a non-finite value. The Euler rates T_EUL_RATE (eq. 3)
     only when ``rates``: no stage of the vectorised loop reads them but the oracle's Euler
@@ -201,19 +207,29 @@ def make_truth_lane(nr: int, vb: int) -> Any:
     s_x = bk.scratch_layout(nr)[0]
     nx = ix.NX_BODY + nr
 
+    @nested_leaf
+    def euler_block(s, eul):
+        q = (s_x + ix.X_QUAT) * vb
+        # eul's length (vb), not the constant vb: with a constant trip count of 4 LLVM
+        # unrolls the loop and leaves it scalar
+        for j in range(eul.shape[1]):
+            phi, theta, psi = quat_to_euler(
+                s[q + j], s[q + vb + j], s[q + 2 * vb + j], s[q + 3 * vb + j]
+            )
+            eul[0, j] = phi
+            eul[1, j] = theta
+            eul[2, j] = psi
+
     @inline_leaf
-    def truth_lane(s, j, n, motor, rot_b, omega_in, truth, rotor, rates):
+    def truth_lane(s, j, n, motor, rot_b, omega_in, eul, truth, rotor, rates):
         q = s_x * vb + j
         for k in range(3):
             truth[T_POS + k] = s[q + (ix.X_POS + k) * vb]
             truth[T_VEL + k] = s[q + (ix.X_VEL + k) * vb]
             truth[T_RATE + k] = s[q + (ix.X_RATE + k) * vb]
-        phi, theta, psi = quat_to_euler(
-            s[q + ix.X_QUAT * vb],
-            s[q + (ix.X_QUAT + 1) * vb],
-            s[q + (ix.X_QUAT + 2) * vb],
-            s[q + (ix.X_QUAT + 3) * vb],
-        )
+        phi = eul[0, j]
+        theta = eul[1, j]
+        psi = eul[2, j]
         if rates:
             d1, d2, d3 = euler_rates(
                 phi, theta, truth[T_RATE], truth[T_RATE + 1], truth[T_RATE + 2]
@@ -240,7 +256,7 @@ def make_truth_lane(nr: int, vb: int) -> Any:
                 finite = False
         return finite
 
-    return truth_lane
+    return euler_block, truth_lane
 
 
 def make_accel_lanes(nr: int, vb: int) -> tuple[Any, Any, Any]:
@@ -410,6 +426,7 @@ def lane_arrays(
         z((vb, NXH)),
         z((vb, max(cq_depth, 1), ncmd + 3)),
         z((vb, ncmd)),
+        z((3, vb)),
     ]
 
 
