@@ -190,15 +190,17 @@ def _fly(observer_input: str) -> pd.DataFrame:
 
 def test_commanded_observer_input_reproduces_the_previous_adrc_numbers() -> None:
     """``observer.input: commanded`` is ADRC as it flew before the choice existed (metrics of
-    the same file from that version, derived and given gains): every metric to rtol 1e-9; the
-    delivered input (the default) moves them."""
+    the same file from that version, derived and given gains): every metric to rtol 1e-9 (atol
+    1e-12, as the baselines: the roll input's chattering in the nominal case is rounding noise
+    of about 7e-14 that the last bits of the plant's angles move); the delivered input (the
+    default) moves them."""
     ref = pd.read_csv(DATA / "adrc-commanded-reference.csv")
     for observer_input, same_expected in (("commanded", True), ("delivered", False)):
         merged = ref.merge(_fly(observer_input), on=KEYS, suffixes=("_ref", "_new"))
         assert len(merged) == len(ref)
         b = merged["value_ref"].to_numpy()
         c = merged["value_new"].to_numpy()
-        same = np.isclose(c, b, rtol=1e-9, atol=1e-15) | (np.isnan(b) & np.isnan(c))
+        same = np.isclose(c, b, rtol=1e-9, atol=1e-12) | (np.isnan(b) & np.isnan(c))
         if same_expected:
             assert same.all(), merged[~same].head().to_string()
         else:
