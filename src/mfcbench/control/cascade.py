@@ -274,101 +274,121 @@ def _write_diag(cs, phi_r, theta_r, clipped, diag):
 
 
 @leaf_kernel
-def cascade_step(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+def cascade_sample(
+    inner, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
 ):
-    """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd."""
+    """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd. Not
+    ``inner``: the whole cascade (:func:`cascade_step`); ``inner``: the shipped inner loop on a
+    LEVEL_THRUST_ATTITUDE command (:func:`attitude_stage`). One kernel for both, so that the
+    attitude loop (its three channel laws) is typed and lowered once, and called without a
+    call of its own (compile time: the two stages each held a copy)."""
     kind = int(ob[O_KIND])
-    m_nom = ob[O_MASS]
-    g_n = ob[O_G]
-    tilt = ob[O_TILT_MAX]
-    nw = buf_y.shape[1]
-    algebraic = int(g[0, G_DIFF]) == DIFF_ALGEBRAIC
-    nw_run = min(int(ob[O_WINDOW]), nw) if algebraic else 1
-    # ---- inputs that acted over the last interval ----------------------------------------
-    delivered_inputs(cs, ob, u_prev, CH_Z)
-    # eq. (20) at the estimated attitude, trapezoid of its start and end values: the estimates
-    # F_hat must not absorb the lag of the attitude loop (it would close a fast loop through it
-    # and destabilise x, y)
-    sph = math.sin(xhat[XH_EUL])
-    cph = math.cos(xhat[XH_EUL])
-    sth = math.sin(xhat[XH_EUL + 1])
-    sps = math.sin(xhat[XH_EUL + 2])
-    cps = math.cos(xhat[XH_EUL + 2])
-    ux_now = cps * sth * cph + sps * sph
-    uy_now = sps * sth * cph - cps * sph
-    if j == 0:
+    if inner:
+        delivered_inputs(cs, ob, u_prev, CH_PHI)
+        if j == 0:
+            for ch in range(3, 6):
+                cs[ch, S_Z1] = xhat[XH_EUL + ch - 3]
+                cs[ch, S_Z2] = xhat[XH_EUL_RATE + ch - 3]
+                cs[ch, S_YD_PREV] = xhat[XH_EUL_RATE + ch - 3]
+        ready, nbuf = _window_state(g, ob, cx, buf_y.shape[1])
+        thrust = cmd[0]
+        uz_c = min(max(thrust, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
+        phi_r = cmd[1]
+        theta_r = cmd[2]
+        psi_r = cmd[3]
+        cmd[0] = uz_c
+        clipped = uz_c != thrust or diag[DG_THRUST_CLIPPED] > 0.5
+    else:
+        m_nom = ob[O_MASS]
+        g_n = ob[O_G]
+        tilt = ob[O_TILT_MAX]
+        nw = buf_y.shape[1]
+        algebraic = int(g[0, G_DIFF]) == DIFF_ALGEBRAIC
+        nw_run = min(int(ob[O_WINDOW]), nw) if algebraic else 1
+        # ---- inputs that acted over the last interval ----------------------------------------
+        delivered_inputs(cs, ob, u_prev, CH_Z)
+        # eq. (20) at the estimated attitude, trapezoid of its start and end values: the estimates
+        # F_hat must not absorb the lag of the attitude loop (it would close a fast loop through it
+        # and destabilise x, y)
+        sph = math.sin(xhat[XH_EUL])
+        cph = math.cos(xhat[XH_EUL])
+        sth = math.sin(xhat[XH_EUL + 1])
+        sps = math.sin(xhat[XH_EUL + 2])
+        cps = math.cos(xhat[XH_EUL + 2])
+        ux_now = cps * sth * cph + sps * sph
+        uy_now = sps * sth * cph - cps * sph
+        if j == 0:
+            cs[CH_X, S_U_MEAS] = ux_now
+            cs[CH_Y, S_U_MEAS] = uy_now
+        cs[CH_X, S_U_PREV] = 0.5 * (cs[CH_X, S_U_MEAS] + ux_now)
+        cs[CH_Y, S_U_PREV] = 0.5 * (cs[CH_Y, S_U_MEAS] + uy_now)
         cs[CH_X, S_U_MEAS] = ux_now
         cs[CH_Y, S_U_MEAS] = uy_now
-    cs[CH_X, S_U_PREV] = 0.5 * (cs[CH_X, S_U_MEAS] + ux_now)
-    cs[CH_Y, S_U_PREV] = 0.5 * (cs[CH_Y, S_U_MEAS] + uy_now)
-    cs[CH_X, S_U_MEAS] = ux_now
-    cs[CH_Y, S_U_MEAS] = uy_now
-    # ---- algebraic estimator windows --------------------------------------------------------
-    count = int(cx[0])
-    if algebraic:  # the windows are read by the algebraic estimator only
-        for ch in range(6):
-            yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
-            v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
-            _push(buf_y, ch, count, yd, nw_run)
-            _push(buf_v, ch, count, v, nw_run)
-            _push(buf_vd, ch, count, v + cs[ch, S_FBAR_PREV], nw_run)
-    cx[0] = count + 1.0
-    if j == 0:
-        # observers start on the first estimate (no start-up transient)
-        for ch in range(6):
-            y = xhat[XH_POS + ch] if ch < 3 else xhat[XH_EUL + ch - 3]
-            yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
-            cs[ch, S_Z1] = y
-            cs[ch, S_Z2] = yd
-            cs[ch, S_YD_PREV] = yd
-    ready, nbuf = _window_state(g, ob, cx, nw)
+        # ---- algebraic estimator windows --------------------------------------------------------
+        count = int(cx[0])
+        if algebraic:  # the windows are read by the algebraic estimator only
+            for ch in range(6):
+                yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
+                v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
+                _push(buf_y, ch, count, yd, nw_run)
+                _push(buf_v, ch, count, v, nw_run)
+                _push(buf_vd, ch, count, v + cs[ch, S_FBAR_PREV], nw_run)
+        cx[0] = count + 1.0
+        if j == 0:
+            # observers start on the first estimate (no start-up transient)
+            for ch in range(6):
+                y = xhat[XH_POS + ch] if ch < 3 else xhat[XH_EUL + ch - 3]
+                yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
+                cs[ch, S_Z1] = y
+                cs[ch, S_Z2] = yd
+                cs[ch, S_YD_PREV] = yd
+        ready, nbuf = _window_state(g, ob, cx, nw)
 
-    # ---- z channel, then the x, y channels (virtual inputs, eq. 20, beta = u_z / m) -------
-    beta_z = math.cos(xhat[XH_EUL]) * math.cos(xhat[XH_EUL + 1]) / m_nom
-    uz = 0.0
-    uz_c = 0.0
-    clipped = False
-    beta_xy = 0.0
-    ux = 0.0
-    uy = 0.0
-    for ch in (CH_Z, CH_X, CH_Y):
-        if ch == CH_Z:
-            fbar = -g_n
-            beta = beta_z
-            g_ff = g_n
-        else:
-            fbar = 0.0
-            beta = beta_xy
-            g_ff = 0.0
-        _fill_estimates(est, ready, ch, alg_w, buf_y, buf_v, buf_vd, nbuf)
-        # one call site: channel_step is inlined once (compile time), not once per channel
-        u = _position_channel(kind, ch, g, cs, est, xhat, ref, i, fbar, beta, dtc, g_ff)
-        if ch == CH_Z:
-            uz = u
-            uz_c = min(max(uz, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
-            clipped = uz_c != uz
-            cs[CH_Z, S_U_PREV] = uz_c
-            beta_xy = uz_c / m_nom
-        elif ch == CH_X:
-            ux = u
-        else:
-            uy = u
-    # ---- desired angles, eq. (21), tilt limit -----------------------------------------------
-    psi_r = ref[i, REF_YAW]
-    spr = math.sin(psi_r)
-    cpr = math.cos(psi_r)
-    phi_r = math.asin(min(1.0, max(-1.0, ux * spr - uy * cpr)))
-    phi_r = min(tilt, max(-tilt, phi_r))
-    theta_r = math.asin(min(1.0, max(-1.0, (ux * cpr + uy * spr) / math.cos(phi_r))))
-    theta_r = min(tilt, max(-tilt, theta_r))
-    cmd[0] = uz_c
-    if int(ob[O_LEVEL_OUT]) == LEVEL_THRUST_ATTITUDE:
-        cmd[1] = phi_r
-        cmd[2] = theta_r
-        cmd[3] = psi_r
-        _write_diag(cs, phi_r, theta_r, clipped, diag)
-        return LEVEL_THRUST_ATTITUDE
+        # ---- z channel, then the x, y channels (virtual inputs, eq. 20, beta = u_z / m) -------
+        beta_z = math.cos(xhat[XH_EUL]) * math.cos(xhat[XH_EUL + 1]) / m_nom
+        uz = 0.0
+        uz_c = 0.0
+        clipped = False
+        beta_xy = 0.0
+        ux = 0.0
+        uy = 0.0
+        for ch in (CH_Z, CH_X, CH_Y):
+            if ch == CH_Z:
+                fbar = -g_n
+                beta = beta_z
+                g_ff = g_n
+            else:
+                fbar = 0.0
+                beta = beta_xy
+                g_ff = 0.0
+            _fill_estimates(est, ready, ch, alg_w, buf_y, buf_v, buf_vd, nbuf)
+            # one call site: channel_step is inlined once (compile time), not once per channel
+            u = _position_channel(kind, ch, g, cs, est, xhat, ref, i, fbar, beta, dtc, g_ff)
+            if ch == CH_Z:
+                uz = u
+                uz_c = min(max(uz, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
+                clipped = uz_c != uz
+                cs[CH_Z, S_U_PREV] = uz_c
+                beta_xy = uz_c / m_nom
+            elif ch == CH_X:
+                ux = u
+            else:
+                uy = u
+        # ---- desired angles, eq. (21), tilt limit -----------------------------------------------
+        psi_r = ref[i, REF_YAW]
+        spr = math.sin(psi_r)
+        cpr = math.cos(psi_r)
+        phi_r = math.asin(min(1.0, max(-1.0, ux * spr - uy * cpr)))
+        phi_r = min(tilt, max(-tilt, phi_r))
+        theta_r = math.asin(min(1.0, max(-1.0, (ux * cpr + uy * spr) / math.cos(phi_r))))
+        theta_r = min(tilt, max(-tilt, theta_r))
+        cmd[0] = uz_c
+        if int(ob[O_LEVEL_OUT]) == LEVEL_THRUST_ATTITUDE:
+            cmd[1] = phi_r
+            cmd[2] = theta_r
+            cmd[3] = psi_r
+            _write_diag(cs, phi_r, theta_r, clipped, diag)
+            return LEVEL_THRUST_ATTITUDE
     # ---- attitude channels -------------------------------------------------------------------
     _attitude_loop(
         kind,
@@ -397,6 +417,17 @@ def cascade_step(
 
 
 @leaf_kernel
+def cascade_step(
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+):
+    """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd."""
+    return cascade_sample(
+        False, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
+        diag,
+    )  # fmt: skip
+
+
+@leaf_kernel
 def attitude_stage(
     j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
 ):
@@ -404,44 +435,10 @@ def attitude_stage(
     theta_r, psi_r [rad]) in, cmd = u (LEVEL_U) out, with this run's attitude gains and law; the
     yaw-rate and yaw-acceleration references come from the reference row i. Thrust is clipped
     to the thrust limits (diag[DG_THRUST_CLIPPED]). Returns LEVEL_U."""
-    kind = int(ob[O_KIND])
-    delivered_inputs(cs, ob, u_prev, CH_PHI)
-    if j == 0:
-        for ch in range(3, 6):
-            cs[ch, S_Z1] = xhat[XH_EUL + ch - 3]
-            cs[ch, S_Z2] = xhat[XH_EUL_RATE + ch - 3]
-            cs[ch, S_YD_PREV] = xhat[XH_EUL_RATE + ch - 3]
-    ready, nbuf = _window_state(g, ob, cx, buf_y.shape[1])
-    thrust = cmd[0]
-    uz_c = min(max(thrust, ob[O_THRUST_MIN]), ob[O_THRUST_MAX])
-    phi_r = cmd[1]
-    theta_r = cmd[2]
-    psi_r = cmd[3]
-    cmd[0] = uz_c
-    _attitude_loop(
-        kind,
-        g,
-        ob,
-        cs,
-        est,
-        alg_w,
-        buf_y,
-        buf_v,
-        buf_vd,
-        ready,
-        nbuf,
-        j == 0,
-        xhat,
-        phi_r,
-        theta_r,
-        psi_r,
-        ref[i, REF_YAW_RATE],
-        ref[i, REF_YAW_ACC],
-        dtc,
-        cmd,
-    )
-    _write_diag(cs, phi_r, theta_r, uz_c != thrust or diag[DG_THRUST_CLIPPED] > 0.5, diag)
-    return LEVEL_U
+    return cascade_sample(
+        True, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
+        diag,
+    )  # fmt: skip
 
 
 @inline_leaf
@@ -451,11 +448,13 @@ def built_in_command(
     """One sample of a built-in law: :func:`cascade_step`, then the inner loop
     (:func:`attitude_stage`) when the cascade leaves cmd at thrust + attitude; returns the
     level of cmd. Arguments as :func:`cascade_step`."""
-    level = cascade_step(
-        j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
-    )
+    level = cascade_sample(
+        False, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
+        diag,
+    )  # fmt: skip
     if level == LEVEL_THRUST_ATTITUDE:
-        level = attitude_stage(
-            j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
-        )
+        level = cascade_sample(
+            True, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est,
+            cmd, diag,
+        )  # fmt: skip
     return level
