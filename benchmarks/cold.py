@@ -15,7 +15,9 @@ TARGET_S = 8.0
 def cold_seconds(snippet: str) -> float:
     """Seconds of ``snippet`` (which must print its own timing) with NUMBA_CACHE_DIR empty."""
     with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache, "PYTHONPATH": HERE}
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        # this folder first, then the caller's path (a checkout's src): what the caller imports
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (HERE, env.get("PYTHONPATH")) if p)
         out = subprocess.run(
             [sys.executable, "-c", snippet], env=env, check=True, capture_output=True, text=True
         )
