@@ -29,6 +29,7 @@ import json
 import os
 import re
 import shutil
+import string
 import subprocess
 import sys
 import tempfile
@@ -80,25 +81,35 @@ if lib is not None:
 print(json.dumps(out))
 """
 
-#: The libm functions counted, with their signatures' arity (sincos: value and two outputs).
+#: The libm functions counted: one double argument each, then atan2 and sincos.
 FUNCS = ("sin", "cos", "tan", "asin", "acos", "atan", "exp", "atan2", "sincos")
+_ONE_ARG = FUNCS[:-2]
 
-_SHIM = r"""
+_SHIM = string.Template(
+    r"""
 #define _GNU_SOURCE
 #include <dlfcn.h>
-static unsigned long n[9];
+#define N_FUNCS $n
+static unsigned long n[N_FUNCS];
 static int on;
 #define ONE(i, f) double f(double x) { static double (*r)(double); \
   if (!r) r = (double (*)(double))dlsym(RTLD_NEXT, #f); n[i] += on; return r(x); }
-ONE(0, sin) ONE(1, cos) ONE(2, tan) ONE(3, asin) ONE(4, acos) ONE(5, atan) ONE(6, exp)
+$one
 double atan2(double y, double x) { static double (*r)(double, double);
-  if (!r) r = (double (*)(double, double))dlsym(RTLD_NEXT, "atan2"); n[7] += on; return r(y, x); }
+  if (!r) r = (double (*)(double, double))dlsym(RTLD_NEXT, "atan2"); n[$atan2] += on;
+  return r(y, x); }
 void sincos(double x, double *s, double *c) { static void (*r)(double, double *, double *);
   if (!r) r = (void (*)(double, double *, double *))dlsym(RTLD_NEXT, "sincos");
-  n[8] += on; r(x, s, c); }
-void count_start(void) { for (int i = 0; i < 9; i++) n[i] = 0; on = 1; }
-void count_stop(unsigned long *out) { on = 0; for (int i = 0; i < 9; i++) out[i] = n[i]; }
+  n[$sincos] += on; r(x, s, c); }
+void count_start(void) { for (int i = 0; i < N_FUNCS; i++) n[i] = 0; on = 1; }
+void count_stop(unsigned long *out) { on = 0; for (int i = 0; i < N_FUNCS; i++) out[i] = n[i]; }
 """
+).substitute(
+    n=len(FUNCS),
+    one=" ".join(f"ONE({i}, {f})" for i, f in enumerate(_ONE_ARG)),
+    atan2=FUNCS.index("atan2"),
+    sincos=FUNCS.index("sincos"),
+)
 
 
 def _demangle(symbol: str) -> str:
