@@ -50,6 +50,7 @@ from .layout import (
     KIND_PID,
     KIND_RMFC,
     KIND_SMC,
+    KIND_SMC_MFC,
     O_LAG_C,
     O_LAG_P,
     S_BETA_PREV,
@@ -130,23 +131,28 @@ def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, 
     cs[ch, S_INT2] += ie * dt
     pid = kp * e + ki * ie + kd * ed
 
-    # estimate of F over the last interval (under u_prev), eqs. (24) and (31). The low-pass
-    # filter acts on F_raw = y'' - beta u (not on y'' alone): filtering y'' only would leave the
-    # lagged y'' against the fresh beta u and close a fast unstable loop through the estimator.
-    diff = int(g[ch, G_DIFF])
-    if diff == DIFF_EXACT:
-        ydd = ydd_true
-    else:
-        ydd = (yd - cs[ch, S_YD_PREV]) / dt
-    f_raw = ydd - cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
-    a_f = dt / (g[ch, G_FILTER_TAU] + dt)
-    cs[ch, S_F_FILT] += a_f * (f_raw - cs[ch, S_F_FILT])
-    cs[ch, S_FD_FILT] += a_f * (f_raw - cs[ch, S_FBAR_PREV] - cs[ch, S_FD_FILT])
-    f_hat = cs[ch, S_F_FILT]
-    f_hat_delta = cs[ch, S_FD_FILT]
-    if diff == DIFF_ALGEBRAIC and est[0] > 0.5:
-        f_hat = est[1]
-        f_hat_delta = est[2]
+    # estimate of F over the last interval (under u_prev), eqs. (24) and (31), for the laws that
+    # use it (the others never read these filter states: skipped, two divisions a channel). The
+    # low-pass filter acts on F_raw = y'' - beta u (not on y'' alone): filtering y'' only would
+    # leave the lagged y'' against the fresh beta u and close a fast unstable loop through the
+    # estimator.
+    f_hat = 0.0
+    f_hat_delta = 0.0
+    if kind == KIND_IPID or kind == KIND_RMFC or kind == KIND_SMC_MFC:
+        diff = int(g[ch, G_DIFF])
+        if diff == DIFF_EXACT:
+            ydd = ydd_true
+        else:
+            ydd = (yd - cs[ch, S_YD_PREV]) / dt
+        f_raw = ydd - cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
+        a_f = dt / (g[ch, G_FILTER_TAU] + dt)
+        cs[ch, S_F_FILT] += a_f * (f_raw - cs[ch, S_F_FILT])
+        cs[ch, S_FD_FILT] += a_f * (f_raw - cs[ch, S_FBAR_PREV] - cs[ch, S_FD_FILT])
+        f_hat = cs[ch, S_F_FILT]
+        f_hat_delta = cs[ch, S_FD_FILT]
+        if diff == DIFF_ALGEBRAIC and est[0] > 0.5:
+            f_hat = est[1]
+            f_hat_delta = est[2]
 
     slide = ed + kd * e + kp * ie + ki * cs[ch, S_INT2]
     cs[ch, S_SLIDE] = slide
