@@ -56,6 +56,8 @@ from .layout import (
     CH_Z,
     DIFF_ALGEBRAIC,
     G_DIFF,
+    KIND_PID,
+    KIND_SMC,
     O_G,
     O_IX,
     O_IY,
@@ -283,8 +285,13 @@ def cascade_sample(
     attitude loop (its three channel laws) is typed and lowered once, and called without a
     call of its own (compile time: the two stages each held a copy)."""
     kind = int(ob[O_KIND])
+    # the laws whose estimates (eqs. 24, 31; ADRC's observer) take the input that acted; PID and
+    # SMC never read it, nor the eq. (20) inputs and windows below: skipped for them (their
+    # numbers are the same, and the outer loop then needs no sine but cos phi cos theta)
+    estimating = kind != KIND_PID and kind != KIND_SMC
     if inner:
-        delivered_inputs(cs, ob, u_prev, CH_PHI)
+        if estimating:
+            delivered_inputs(cs, ob, u_prev, CH_PHI)
         if j == 0:
             for ch in range(3, 6):
                 cs[ch, S_Z1] = xhat[XH_EUL + ch - 3]
@@ -305,28 +312,29 @@ def cascade_sample(
         nw = buf_y.shape[1]
         algebraic = int(g[0, G_DIFF]) == DIFF_ALGEBRAIC
         nw_run = min(int(ob[O_WINDOW]), nw) if algebraic else 1
-        # ---- inputs that acted over the last interval ----------------------------------------
-        delivered_inputs(cs, ob, u_prev, CH_Z)
-        # eq. (20) at the estimated attitude, trapezoid of its start and end values: the estimates
-        # F_hat must not absorb the lag of the attitude loop (it would close a fast loop through it
-        # and destabilise x, y)
-        sph = math.sin(xhat[XH_EUL])
-        cph = math.cos(xhat[XH_EUL])
-        sth = math.sin(xhat[XH_EUL + 1])
-        sps = math.sin(xhat[XH_EUL + 2])
-        cps = math.cos(xhat[XH_EUL + 2])
-        ux_now = cps * sth * cph + sps * sph
-        uy_now = sps * sth * cph - cps * sph
-        if j == 0:
+        if estimating:
+            # ---- inputs that acted over the last interval ------------------------------------
+            delivered_inputs(cs, ob, u_prev, CH_Z)
+            # eq. (20) at the estimated attitude, trapezoid of its start and end values: the
+            # estimates F_hat must not absorb the lag of the attitude loop (it would close a fast
+            # loop through it and destabilise x, y)
+            sph = math.sin(xhat[XH_EUL])
+            cph = math.cos(xhat[XH_EUL])
+            sth = math.sin(xhat[XH_EUL + 1])
+            sps = math.sin(xhat[XH_EUL + 2])
+            cps = math.cos(xhat[XH_EUL + 2])
+            ux_now = cps * sth * cph + sps * sph
+            uy_now = sps * sth * cph - cps * sph
+            if j == 0:
+                cs[CH_X, S_U_MEAS] = ux_now
+                cs[CH_Y, S_U_MEAS] = uy_now
+            cs[CH_X, S_U_PREV] = 0.5 * (cs[CH_X, S_U_MEAS] + ux_now)
+            cs[CH_Y, S_U_PREV] = 0.5 * (cs[CH_Y, S_U_MEAS] + uy_now)
             cs[CH_X, S_U_MEAS] = ux_now
             cs[CH_Y, S_U_MEAS] = uy_now
-        cs[CH_X, S_U_PREV] = 0.5 * (cs[CH_X, S_U_MEAS] + ux_now)
-        cs[CH_Y, S_U_PREV] = 0.5 * (cs[CH_Y, S_U_MEAS] + uy_now)
-        cs[CH_X, S_U_MEAS] = ux_now
-        cs[CH_Y, S_U_MEAS] = uy_now
         # ---- algebraic estimator windows --------------------------------------------------------
         count = int(cx[0])
-        if algebraic:  # the windows are read by the algebraic estimator only
+        if algebraic and estimating:  # the windows are read by the algebraic estimator only
             for ch in range(6):
                 yd = xhat[XH_VEL + ch] if ch < 3 else xhat[XH_EUL_RATE + ch - 3]
                 v = cs[ch, S_BETA_PREV] * cs[ch, S_U_PREV]
