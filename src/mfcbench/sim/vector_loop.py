@@ -325,10 +325,8 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                         li[j, vs.LI_NEXT_CTRL] = step + li[j, vs.LI_CTRL]
                         li[j, vs.LI_SAMPLE] = jj + 1
                         b = j0 + j
-                        for k in range(nd):
-                            v = dist[b, jj, k]
-                            db[j, k] = v
-                            s[(s_d + k) * vb + j] = v
+                        for k in range(nd):  # the block's disturbance rows (db: the start's)
+                            s[(s_d + k) * vb + j] = dist[b, jj, k]
                         if oracle and li[j, vs.LI_ORACLE] == 1:
                             now |= vs.NOW_ACC
                     if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
