@@ -17,7 +17,7 @@ source lines those instructions come from.
   difference is printed). LLVM keeps only the innermost location of inlined code: a line of a
   callee does not say which call site it was inlined at.
 
-Needs binutils (objdump, nm)."""
+Needs binutils (objdump) and, for the source lines, llvm-dwarfdump."""
 
 from __future__ import annotations
 
@@ -357,7 +357,8 @@ def mix_table(funcs: list[Function], names: dict[str, str], total: int) -> list[
     """The instruction mix, weighted by samples: % of each function's samples per class."""
     head = f"{'function':<20}{'share':>6}" + "".join(f"{c:>8}" for c in CLASSES) + "  mem-op"
     lines = [head]
-    rows = [(names.get(f.name, f.name), [f]) for f in funcs if f.samples / total >= 0.01]
+    hot = sorted((f for f in funcs if f.samples / total >= 0.01), key=lambda f: -f.samples)
+    rows = [(names.get(f.name, f.name), [f]) for f in hot]
     rows.append(("all compiled code", funcs))
     for label, group in rows:
         n = sum(f.samples for f in group)

@@ -17,10 +17,16 @@ every function compiles in the process and can be named:
 With the share of libm known, ``free elementary functions`` is the kernel's time with it taken
 away: the bound of any faster sine or arctangent called from the same code.
 
-    python benchmarks/kernel_profile.py [--case pid500|smc_mfc] [--runs 1000] [--duration 4]
+``--annotate`` adds a third run, built with line tables and sampled faster, for the tables of
+benchmarks/kernel_annotate.py: samples per instruction of the hot functions, their instruction
+mix, and their source lines and basic blocks (``--runs 200 --duration 2`` is enough for it).
 
-Needs Linux ``perf`` for the shares and ``cc`` for the call counts (each part is skipped, with
-a word, when its tool is missing)."""
+    python benchmarks/kernel_profile.py [--case pid500|smc_mfc] [--runs 1000] [--duration 4]
+        [--annotate [--freq 4999] [--seconds 6] [--top 15] [--keep DIR]]
+
+Needs Linux ``perf`` for the shares and ``cc`` for the call counts, binutils (and
+llvm-dwarfdump for the source lines) for the annotation (each part is skipped, with a word,
+when its tool is missing)."""
 
 from __future__ import annotations
 
@@ -266,8 +272,8 @@ def shares(
 def annotate(args: argparse.Namespace, tmp: str, ns: float, steps: int) -> list[str]:
     """The per-instruction tables (kernel_annotate) of a run with line tables, sampled at
     ``--freq`` for about ``--seconds`` of kernel time; the plain build's code from ``shares``."""
-    if shutil.which("objdump") is None or shutil.which("nm") is None:
-        return ["objdump/nm (binutils) not found: no annotation"]
+    if shutil.which("objdump") is None:
+        return ["objdump (binutils) not found: no annotation"]
     repeats = max(3, math.ceil(args.seconds * 1e9 / (ns * steps)))
     data, dump = os.path.join(tmp, "perf-lines.data"), os.path.join(tmp, "lines")
     cmd = ["perf", "record", "-q", "-F", str(args.freq), "-o", data, "--"]
