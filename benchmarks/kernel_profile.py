@@ -312,7 +312,12 @@ def annotate_tables(args: argparse.Namespace, tmp: str) -> list[str]:
     total = inside + libm
 
     def short(symbol: str) -> str:
-        return symbol if symbol.startswith("libm ") else _demangle(symbol).rsplit(".", 1)[-1]
+        if symbol.startswith("libm "):
+            return symbol
+        name = _demangle(symbol.removeprefix("cfunc."))
+        wrapper = " (cfunc)" if symbol.startswith("cfunc.") else ""
+        wrapper = " (wrapper)" if name.startswith("cpython.") else wrapper
+        return name.rsplit(".", 1)[-1] + wrapper
 
     names = {f.name: short(f.name) for f in funcs}
     same = [f for f in funcs if f.same_as_plain]
