@@ -460,7 +460,8 @@ def allocation_lane(cmd, pinv, null, theta, lo, hi, omega_cmd, u_applied):
     unsaturated case): omega_cmd = sqrt(Theta^+ u) and u_applied = Theta omega_cmd^2, with
     allocate_into's operations (its null-space pass adds z null = +0.0 to each Omega^2).
     Returns 1 (not saturated), 0 (saturated: same outputs), or -1 when the exact solution
-    leaves the limits, outputs untouched (the caller then runs allocation_stage)."""
+    leaves the limits, u_applied untouched and omega_cmd[:n] scratch (the caller then runs
+    allocation_stage, which writes every rotor's speed)."""
     n = pinv.shape[0]
     nk = null.shape[1]
     for i in range(n):
@@ -469,11 +470,9 @@ def allocation_lane(cmd, pinv, null, theta, lo, hi, omega_cmd, u_applied):
             v += 0.0
         if v < lo[i] - 1e-9 * hi[i] or v > hi[i] * (1 + 1e-12):
             return -1
+        omega_cmd[i] = v  # Theta^+ u: Omega^2, its square root below
     for i in range(n):
-        v = pinv[i, 0] * cmd[0] + pinv[i, 1] * cmd[1] + pinv[i, 2] * cmd[2] + pinv[i, 3] * cmd[3]
-        if nk > 0:
-            v += 0.0
-        omega_cmd[i] = np.sqrt(min(max(v, lo[i]), hi[i]))
+        omega_cmd[i] = np.sqrt(min(max(omega_cmd[i], lo[i]), hi[i]))
     nmax = omega_cmd.shape[0]
     saturated = 0
     for k in range(4):
