@@ -16,6 +16,7 @@ from mfcbench.estimation.config import EstimatorConfig
 from mfcbench.metrics import (
     EST_CHANNELS,
     M_DIVERGED,
+    M_DIVERGED_AT,
     M_EST,
     M_HAS_STEP,
     M_SAT_FRACTION,
@@ -129,6 +130,30 @@ def test_results_do_not_depend_on_batch_size_or_lane(staged: list[RunResult]) ->
         assert np.array_equal(metrics[lane], staged[3].metrics, equal_nan=True), lane
         rows, cols = staged[3].history.shape
         assert np.array_equal(hist[lane, :rows, :cols], staged[3].history, equal_nan=True)
+
+
+def test_diverging_runs_equal_the_staged_loop_and_leave_their_block_alone(
+    staged: list[RunResult],
+) -> None:
+    """Runs that diverge (their tilt or position error past the run's limits) at different
+    steps, in one block with runs that do not: the diverged runs' metrics (their time, the
+    metrics up to it) and histories (NaN after it) equal the staged loop's bit for bit, and
+    their neighbours' equal the same runs flown alone."""
+    specs = _specs()
+    tilt = dataclasses.replace(specs[1], divergence_angle_rad=0.01)  # PID in wind: early
+    drift = dataclasses.replace(specs[3], divergence_position_m=0.02)  # SMC-MFC in wind: later
+    batch = [tilt, specs[1], drift, specs[3], tilt, specs[0]]
+    vec = simulate_runs_vector(batch, fallback=False, threads=1)
+    ref = simulate_runs([tilt, drift], layout="staged")
+    at = [r.metrics[M_DIVERGED_AT] for r in ref]
+    assert all(r.metrics[M_DIVERGED] == 1.0 for r in ref)
+    assert 0.0 < at[0] < at[1] < DURATION  # at two different steps
+    for lane, r in ((0, ref[0]), (2, ref[1]), (4, ref[0])):
+        assert _same(vec[lane], r), lane
+        assert np.isnan(vec[lane].history[-1, 1])  # rows after the divergence
+    for lane, i in ((1, 1), (3, 3), (5, 0)):
+        assert vec[lane].metrics[M_DIVERGED] == 0.0
+        assert _same(vec[lane], staged[i]), lane
 
 
 def test_noisy_runs_draw_their_own_sequence_in_any_lane() -> None:
