@@ -3,6 +3,10 @@
 Every kernel is a numba ``njit`` function over plain float64 arrays, cached on disk
 (``cache=True``). Set ``NUMBA_DISABLE_JIT=1`` to run the very same code as pure Python, for
 debugging with pdb or print (tests compare both paths to 1e-12).
+
+Every kernel compiles with the options in ``OPTIONS``: numba's own nopython pipeline with
+one pass swapped, the IR-level inliner (``pipeline_class``, :mod:`mfcbench._pipeline`: the
+same inlined IR for a fraction of the compile time).
 """
 
 from __future__ import annotations
@@ -18,7 +22,20 @@ from typing import Any, TypeVar
 import numba
 from numba.core import types
 
+from ._pipeline import Compiler
+
 F = TypeVar("F", bound=Callable[..., Any])
+
+#: numba options of every kernel: numpy's error model (no zero-division checks), no GIL,
+#: numba's pipeline with the cheaper IR inliner of :mod:`mfcbench._pipeline`
+OPTIONS: dict[str, Any] = {
+    "error_model": "numpy",
+    "nogil": True,
+    "pipeline_class": Compiler,
+}
+#: ``OPTIONS`` of a cached kernel without reference counting (:func:`leaf_kernel`), for the
+#: kernels made by factories (closures over compile-time sizes) that numba.njit compiles
+LEAF_OPTIONS: dict[str, Any] = {**OPTIONS, "cache": True, "_nrt": False}
 
 
 def _one_compilation_per_type(dispatcher: Any) -> Any:
@@ -42,7 +59,7 @@ def _one_compilation_per_type(dispatcher: Any) -> Any:
 
 def kernel(func: F) -> F:
     """Compile ``func`` in nopython mode with the numpy error model (no zero-division checks)."""
-    compiled = numba.njit(cache=True, error_model="numpy", nogil=True)(func)
+    compiled = numba.njit(**{**OPTIONS, "cache": True})(func)
     return _one_compilation_per_type(compiled)
 
 
@@ -53,8 +70,7 @@ def leaf_kernel(func: F) -> F:
     uses inside a branch, on every call: about 20 ns per array per call, more than the work of
     most stage kernels. Such a kernel may call other leaf kernels and be called from any kernel;
     it must not create arrays (np.empty, np.zeros, copies), which raises a typing error."""
-    options: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
-    return _one_compilation_per_type(numba.njit(**options)(func))
+    return _one_compilation_per_type(numba.njit(**LEAF_OPTIONS)(func))
 
 
 def piece(func: F) -> F:
@@ -67,8 +83,7 @@ def piece(func: F) -> F:
     at every call site: most of the closed loop's compile time.) Cached: Python code calls
     some pieces too (``initial_state``'s ``euler_to_quat``), and would compile them in every
     process (about 0.5 s)."""
-    options: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True}
-    return _one_compilation_per_type(numba.njit(**options)(func))
+    return _one_compilation_per_type(numba.njit(**{**OPTIONS, "cache": True})(func))
 
 
 def nested_leaf(func: F) -> F:
@@ -77,18 +92,17 @@ def nested_leaf(func: F) -> F:
     :func:`piece`: for the helpers of the vectorised loops (most of them closures over the
     compile-time rotor count and block size), which inlined at numba IR level would be typed
     and lowered again inside each caller."""
-    options: dict[str, Any] = {"error_model": "numpy", "nogil": True, "_nrt": False}
-    return _one_compilation_per_type(numba.njit(**options)(func))
+    return _one_compilation_per_type(numba.njit(**{**OPTIONS, "_nrt": False})(func))
 
 
 def inline_leaf(func: F) -> F:
     """A ``leaf_kernel`` inlined into every caller at numba IR level (``inline="always"``): for
     the small stage helpers called many times per controller sample (the channel law, the
     estimator windows), where the call itself (every array argument passed as a struct) costs
-    more than the work. Not cached on its own: it is compiled as part of each caller."""
-    options: dict[str, Any] = {"inline": "always", "error_model": "numpy", "nogil": True,
-                               "_nrt": False}  # fmt: skip
-    return numba.njit(**options)(func)
+    more than the work. Not cached on its own: it is compiled as part of each caller, typed and
+    lowered again at each call site (its untyped IR is built once per process,
+    :mod:`mfcbench._pipeline`)."""
+    return numba.njit(**{**OPTIONS, "inline": "always", "_nrt": False})(func)
 
 
 def _stable_token(value: Any, depth: int = 0) -> bytes:

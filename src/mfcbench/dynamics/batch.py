@@ -30,7 +30,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import cache_closure
+from .._jit import LEAF_OPTIONS, cache_closure
 from .block_layout import *  # noqa: F403 (every row name, read as batch.* by the closed loop)
 from .block_layout import BLOCK, NBP, NBR, scratch_layout, scratch_rows
 from .block_rk4 import MAX_ROTORS, make_rk4_block, make_rk4_parts
@@ -54,7 +54,7 @@ __all__ = [
 
 # no reference counting (numba's NRT): nothing here allocates, and NRT's calls inside the vehicle
 # loop would stop LLVM from vectorising it (as in mfcbench._jit.leaf_kernel)
-_LEAF: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
+_LEAF: dict[str, Any] = LEAF_OPTIONS
 
 
 def _make(nr: int) -> Any:

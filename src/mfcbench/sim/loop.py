@@ -34,7 +34,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import cache_closure
+from .._jit import LEAF_OPTIONS, cache_closure
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import attitude_stage, built_in_command, cascade_init
 from ..control.layout import NCS
@@ -124,7 +124,7 @@ from .metrics_stage import (
 
 __all__ = ["fly_kernel", "fly_variant", "run_batch"]
 
-_LEAF: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
+_LEAF: dict[str, Any] = LEAF_OPTIONS
 
 
 def _max_steps(lim: NDArray[np.float64], col: int) -> int:

@@ -46,7 +46,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from .._jit import cache_closure
+from .._jit import LEAF_OPTIONS, cache_closure
 from ..airframe.allocation import allocation_stage
 from ..control.cascade import built_in_command, cascade_init
 from ..control.plugin_config import PluginControllerConfig
@@ -122,7 +122,7 @@ from .vector_stages import LF_ACTIVE, LF_DIVERGED, LF_FAULTED, LF_MIX, LF_ROW, L
 
 __all__ = ["simulate_runs_vector", "vector_loop", "vector_support"]
 
-_LEAF: dict[str, Any] = {"cache": True, "error_model": "numpy", "nogil": True, "_nrt": False}
+_LEAF: dict[str, Any] = LEAF_OPTIONS
 
 
 def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
