@@ -6,7 +6,10 @@ debugging with pdb or print (tests compare both paths to 1e-12).
 
 Every kernel compiles with the options in ``OPTIONS``: numba's own nopython pipeline with
 one pass swapped, the IR-level inliner (``pipeline_class``, :mod:`mfcbench._pipeline`: the
-same inlined IR for a fraction of the compile time).
+same inlined IR for a fraction of the compile time), and no C callback wrapper
+(``no_cfunc_wrapper``: numba compiles one for every function by default, for passing it as a
+first-class function value, which no kernel does; the plug-ins' cfuncs are compiled by
+:mod:`mfcbench.control.registry` with its own options).
 """
 
 from __future__ import annotations
@@ -26,11 +29,12 @@ from ._pipeline import Compiler
 
 F = TypeVar("F", bound=Callable[..., Any])
 
-#: numba options of every kernel: numpy's error model (no zero-division checks), no GIL,
-#: numba's pipeline with the cheaper IR inliner of :mod:`mfcbench._pipeline`
+#: numba options of every kernel: numpy's error model (no zero-division checks), no GIL, no
+#: cfunc wrapper, numba's pipeline with the cheaper IR inliner of :mod:`mfcbench._pipeline`
 OPTIONS: dict[str, Any] = {
     "error_model": "numpy",
     "nogil": True,
+    "no_cfunc_wrapper": True,
     "pipeline_class": Compiler,
 }
 #: ``OPTIONS`` of a cached kernel without reference counting (:func:`leaf_kernel`), for the
