@@ -24,8 +24,20 @@ from typing import Any, TypeVar
 
 import numba
 from numba.core import types
+from numba.core.compiler import CompilerBase
 
-from ._pipeline import Compiler
+
+def _pipeline() -> type[CompilerBase]:
+    """:class:`mfcbench._pipeline.Compiler`, or numba's own pipeline with a numba that lacks
+    the inliner helpers it builds on (numba 0.68's)."""
+    try:
+        from ._pipeline import Compiler as ours
+    except ImportError:
+        return numba.core.compiler.Compiler
+    return ours
+
+
+PIPELINE = _pipeline()
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -35,7 +47,7 @@ OPTIONS: dict[str, Any] = {
     "error_model": "numpy",
     "nogil": True,
     "no_cfunc_wrapper": True,
-    "pipeline_class": Compiler,
+    "pipeline_class": PIPELINE,
 }
 #: ``OPTIONS`` of a cached kernel without reference counting (:func:`leaf_kernel`), for the
 #: kernels made by factories (closures over compile-time sizes) that numba.njit compiles
