@@ -9,7 +9,9 @@ one pass swapped, the IR-level inliner (``pipeline_class``, :mod:`mfcbench._pipe
 same inlined IR for a fraction of the compile time), and no C callback wrapper
 (``no_cfunc_wrapper``: numba compiles one for every function by default, for passing it as a
 first-class function value, which no kernel does; the plug-ins' cfuncs are compiled by
-:mod:`mfcbench.control.registry` with its own options).
+:mod:`mfcbench.control.registry` with its own options). The decorators below compile a
+function for its compiled callers without numba's CPython wrapper either (:func:`_twins`),
+and for calls from Python, with it, only when Python calls it.
 """
 
 from __future__ import annotations
@@ -73,10 +75,47 @@ def _one_compilation_per_type(dispatcher: Any) -> Any:
     return dispatcher
 
 
+class _CompiledCallersCache(numba.core.caching.FunctionCache):
+    """The on-disk cache of a function's code for compiled callers (no CPython wrapper): its
+    own entries beside those of the function's Python-callable twin, in the same index."""
+
+    def _index_key(self, sig: Any, codegen: Any) -> Any:
+        return (*super()._index_key(sig, codegen), "no_cpython_wrapper")
+
+
+class _PythonCallable(numba.core.registry.CPUDispatcher):
+    """A dispatcher for calls from Python whose compiled callers call its twin instead
+    (:func:`_twins`): numba types a compiled function that a kernel calls by its
+    ``_numba_type_``."""
+
+    @property
+    def _numba_type_(self) -> Any:
+        return types.Dispatcher(getattr(self, "_for_compiled_callers", self))
+
+
+def _twins(func: Any, options: dict[str, Any]) -> Any:
+    """``func`` compiled with ``options`` for calls from Python, and, for the kernels that call
+    it, compiled again without numba's CPython wrapper (``no_cpython_wrapper``; compiled only
+    when a kernel calls it). numba compiles, optimises and generates machine code for a wrapper
+    that unboxes every argument from Python objects with every compiled function, and a kernel
+    never calls it: without these wrappers the cold first call of the 6-controller study took
+    1.5-2 s less compilation CPU (of 26-28 s, benchmarks/compile_profile.py, alternating
+    runs). A function called both from Python and from kernels (tests, ``initial_state``'s
+    ``euler_to_quat``) compiles twice."""
+    python = numba.njit(**options)(func)
+    if not isinstance(python, numba.core.registry.CPUDispatcher):  # NUMBA_DISABLE_JIT
+        return python
+    compiled = numba.njit(**{**options, "no_cpython_wrapper": True})(func)
+    if options.get("cache"):
+        setattr(compiled, "_cache", _CompiledCallersCache(func))  # noqa: B010
+    python.__class__ = _PythonCallable
+    setattr(python, "_for_compiled_callers", _one_compilation_per_type(compiled))  # noqa: B010
+    return python
+
+
 def kernel(func: F) -> F:
     """Compile ``func`` in nopython mode with the numpy error model (no zero-division checks)."""
-    compiled = numba.njit(**{**OPTIONS, "cache": True})(func)
-    return _one_compilation_per_type(compiled)
+    return _twins(func, {**OPTIONS, "cache": True})
 
 
 def leaf_kernel(func: F) -> F:
@@ -86,7 +125,7 @@ def leaf_kernel(func: F) -> F:
     uses inside a branch, on every call: about 20 ns per array per call, more than the work of
     most stage kernels. Such a kernel may call other leaf kernels and be called from any kernel;
     it must not create arrays (np.empty, np.zeros, copies), which raises a typing error."""
-    return _one_compilation_per_type(numba.njit(**LEAF_OPTIONS)(func))
+    return _twins(func, LEAF_OPTIONS)
 
 
 def piece(func: F) -> F:
@@ -99,7 +138,7 @@ def piece(func: F) -> F:
     at every call site: most of the closed loop's compile time.) Cached: Python code calls
     some pieces too (``initial_state``'s ``euler_to_quat``), and would compile them in every
     process (about 0.5 s)."""
-    return _one_compilation_per_type(numba.njit(**{**OPTIONS, "cache": True})(func))
+    return _twins(func, {**OPTIONS, "cache": True})
 
 
 def nested_leaf(func: F) -> F:
@@ -108,7 +147,7 @@ def nested_leaf(func: F) -> F:
     :func:`piece`: for the helpers of the vectorised loops (most of them closures over the
     compile-time rotor count and block size), which inlined at numba IR level would be typed
     and lowered again inside each caller."""
-    return _one_compilation_per_type(numba.njit(**{**OPTIONS, "_nrt": False})(func))
+    return _twins(func, {**OPTIONS, "_nrt": False})
 
 
 def inline_leaf(func: F) -> F:
