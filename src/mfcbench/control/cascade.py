@@ -46,7 +46,7 @@ from ..sim.contracts import (
     XH_POS,
     XH_VEL,
 )
-from .channel import algebraic_estimate, channel_step, delivered_inputs
+from .channel import algebraic_estimate, channel_step, delivered_inputs, reads_acted_input
 from .layout import (
     CH_PHI,
     CH_PSI,
@@ -56,8 +56,6 @@ from .layout import (
     CH_Z,
     DIFF_ALGEBRAIC,
     G_DIFF,
-    KIND_PID,
-    KIND_SMC,
     O_G,
     O_IX,
     O_IY,
@@ -285,10 +283,9 @@ def cascade_sample(
     attitude loop (its three channel laws) is typed and lowered once, and called without a
     call of its own (compile time: the two stages each held a copy)."""
     kind = int(ob[O_KIND])
-    # the laws whose estimates (eqs. 24, 31; ADRC's observer) take the input that acted; PID and
-    # SMC never read it, nor the eq. (20) inputs and windows below: skipped for them (their
-    # numbers are the same, and the outer loop then needs no sine but cos phi cos theta)
-    estimating = kind != KIND_PID and kind != KIND_SMC
+    # skipped for PID and SMC (their numbers are the same, and the outer loop then needs no
+    # sine but cos phi cos theta)
+    estimating = reads_acted_input(kind)
     if inner:
         if estimating:
             delivered_inputs(cs, ob, u_prev, CH_PHI)

@@ -77,6 +77,21 @@ def sat(v):
 
 
 @inline_leaf
+def estimates_f(kind):
+    """True for the laws whose input uses the estimate of F, eqs. (24) and (31): iPID, R-MFC,
+    SMC-MFC (the others never read its filter states)."""
+    return kind == KIND_IPID or kind == KIND_RMFC or kind == KIND_SMC_MFC
+
+
+@inline_leaf
+def reads_acted_input(kind):
+    """True for the laws whose estimates take the input that acted (:func:`delivered_inputs`):
+    those of :func:`estimates_f` and ADRC's observer. PID and SMC read neither it nor the
+    cascade's eq. (20) inputs and algebraic windows."""
+    return estimates_f(kind) or kind == KIND_ADRC
+
+
+@inline_leaf
 def delivered_inputs(cs, ob, u_prev, first_channel):
     """Store in cs[ch, S_U_PREV] the input the estimators take as acted over the last controller
     interval, for the channels z, phi, theta, psi from ``first_channel`` on (u_prev[k - 2] is
@@ -138,7 +153,7 @@ def channel_step(kind, ch, g, cs, est, y, yd, ydd_true, r, rd, rdd, fbar, beta, 
     # estimator.
     f_hat = 0.0
     f_hat_delta = 0.0
-    if kind == KIND_IPID or kind == KIND_RMFC or kind == KIND_SMC_MFC:
+    if estimates_f(kind):
         diff = int(g[ch, G_DIFF])
         if diff == DIFF_EXACT:
             ydd = ydd_true

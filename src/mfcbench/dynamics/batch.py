@@ -52,11 +52,10 @@ __all__ = [
     "scratch_rows",
 ]
 
-# no reference counting (numba's NRT): nothing here allocates, and NRT's calls inside the vehicle
-# loop would stop LLVM from vectorising it (as in mfcbench._jit.leaf_kernel)
-_LEAF: dict[str, Any] = LEAF_OPTIONS
 
-
+# the kernels compile with LEAF_OPTIONS, without reference counting (numba's NRT): nothing here
+# allocates, and NRT's calls inside the vehicle loop would stop LLVM from vectorising it (as in
+# mfcbench._jit.leaf_kernel)
 def _make(nr: int) -> Any:
     """The batch kernel for vehicles with at most ``nr`` rotors (nr a compile-time constant)."""
     vb = BLOCK
@@ -64,7 +63,7 @@ def _make(nr: int) -> Any:
     s_x, s_xs, _, s_p, s_r, s_c, s_d = scratch_layout(nr)
     rk4_block = make_rk4_block(nr, vb)
 
-    @numba.njit(**_LEAF)
+    @numba.njit(**LEAF_OPTIONS)
     def blocks(pb, rb, x, cmd, dist, dt, substeps, stride, out, first, last, s):
         """Integrate the vehicles of blocks first .. last - 1 (block c: vehicles c BLOCK ..
         c BLOCK + BLOCK - 1; lanes past the batch repeat its last vehicle, not written back)."""

@@ -124,8 +124,6 @@ from .metrics_stage import (
 
 __all__ = ["fly_kernel", "fly_variant", "run_batch"]
 
-_LEAF: dict[str, Any] = LEAF_OPTIONS
-
 
 def _max_steps(lim: NDArray[np.float64], col: int) -> int:
     return max(0, int(lim[:, col].max())) if lim.shape[0] else 0
@@ -289,7 +287,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
     of the left-out stages are not even compiled."""
     accel = sensing or oracle  # a stage that asks for the plant's accelerations
 
-    @numba.njit(**_LEAF)
+    @numba.njit(**LEAF_OPTIONS)
     def fly_run(
         b,
         p,

@@ -122,8 +122,6 @@ from .vector_stages import LF_ACTIVE, LF_DIVERGED, LF_FAULTED, LF_MIX, LF_ROW, L
 
 __all__ = ["simulate_runs_vector", "vector_loop", "vector_support"]
 
-_LEAF: dict[str, Any] = LEAF_OPTIONS
-
 
 def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
     """The lock-step closed loop for ``nr`` rotor slots and blocks of ``vb`` lanes; without
@@ -139,7 +137,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
     spf_lane, acc_lane, motor_rows_lane = vs.make_accel_lanes(nr, vb)
     ncmd = max(nr, 4)
 
-    @numba.njit(**_LEAF)
+    @numba.njit(**LEAF_OPTIONS)
     def blocks(
         first,
         last,
