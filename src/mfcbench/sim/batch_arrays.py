@@ -1,6 +1,7 @@
 """A batch of :class:`RunSpec` packed into the plain arrays the closed-loop kernels take (their
 argument order is :func:`mfcbench.sim.loop.run_batch`'s): rotor tables padded to the largest
-airframe, mixers, controller gains, the sampled references, disturbances, sensing and
+airframe, mixers, controller gains, the sampled references, the table of the runs'
+disturbance rows (read in place, :mod:`mfcbench.sim.disturbance_rows`), sensing and
 estimator parameters, the metric plan, and the output arrays the kernel fills. Mixers,
 packed plants, controllers and sampled references are computed once per distinct object of
 the batch (runs share them), the packed plants and references also across batches."""
@@ -41,6 +42,7 @@ from ..references.base import REF_POS, REF_YAW
 from ..sensors import layout as SL
 from ..sensors.config import pack_sensors, period_steps, ring_depth
 from . import contracts as C
+from .disturbance_rows import disturbance_rows
 from .per_object_cache import PerObjectCache
 from .run_spec import RunSpec
 
@@ -166,7 +168,7 @@ def pack_batch(specs: Sequence[RunSpec], plugs: Sequence[PackedPlugin | None]) -
     ref_arrays: list[NDArray[np.float64]] = []
     ref_id = np.zeros(nb, dtype=np.int64)
     ctrl_samples = max(math.ceil(n_steps / s.ctrl_steps) for s in specs)
-    dist = np.zeros((nb, ctrl_samples, ix.ND))
+    dist = disturbance_rows([s.dist for s in specs], ctrl_samples)
     noise_std = np.zeros((nb, 12))
     noise_bias = np.zeros((nb, 12))
     sp = np.zeros((nb, SL.NSP))
@@ -247,10 +249,6 @@ def pack_batch(specs: Sequence[RunSpec], plugs: Sequence[PackedPlugin | None]) -
                 # infeasible and fall back to the degraded priorities)
                 sig_lo[b, k, :nn] = mx.sigma_lo
                 sig_hi[b, k, :nn] = mx.sigma_hi
-        if s.dist is not None:
-            d = np.asarray(s.dist, float)
-            kk = min(d.shape[0], ctrl_samples)
-            dist[b, :kk] = d[:kk]
         if s.noise_std is not None:
             noise_std[b] = s.noise_std
         if s.noise_bias is not None:

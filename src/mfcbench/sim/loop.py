@@ -39,6 +39,7 @@ from ..airframe.allocation import allocation_stage
 from ..control.cascade import attitude_stage, built_in_command, cascade_init
 from ..control.layout import NCS
 from ..control.plugin_stage import plugin_controller
+from ..dynamics import indices as ix
 from ..dynamics.actuators import actuators_init, actuators_stage
 from ..dynamics.indices import P_NROT
 from ..dynamics.plant_stage import (
@@ -106,6 +107,7 @@ from .contracts import (
     T_POS,
     T_POWER,
 )
+from .disturbance_rows import disturbance
 from .history import history_fill_nan, write_history
 from .metrics_stage import (
     MS_CTRL,
@@ -145,7 +147,7 @@ def run_batch(
     sig_hi: NDArray[np.float64],
     refs: NDArray[np.float64],
     ref_id: NDArray[np.int64],
-    dist: NDArray[np.float64],
+    dist: NDArray[np.int64],
     noise_std: NDArray[np.float64],
     noise_bias: NDArray[np.float64],
     sp: NDArray[np.float64],
@@ -165,9 +167,10 @@ def run_batch(
     gains (B, 6, NG); opts (B, NO); alg_w (B, 2, NW); pinv (B, 2, nmax, 4), null and null3
     (B, 2, nmax, k) and theta (B, 2, 4, nmax) for the healthy [0] and fault [1] mixers of the
     nominal airframe (Mixer.pinv, .null, .null3, .theta); sig_lo, sig_hi (B, 2, nmax) limits on
-    Omega^2 of the same two mixers; refs (R, nsteps + 1, NREF); ref_id (B,); dist (B, K, ND) at
-    the controller rate; noise_std, noise_bias (B, 12) of the ideal measurement; sp (B, NSP)
-    realistic sensor parameters (sensors.config.pack_sensors); ep (B, NEP)
+    Omega^2 of the same two mixers; refs (R, nsteps + 1, NREF); ref_id (B,); dist (B, 2) the
+    table of each run's disturbance rows at the controller rate
+    (:mod:`mfcbench.sim.disturbance_rows`); noise_std, noise_bias (B, 12) of the ideal
+    measurement; sp (B, NSP) realistic sensor parameters (sensors.config.pack_sensors); ep (B, NEP)
     estimator parameters (estimation.config.pack_estimator); seeds (B,); lim (B, NL)
     (contracts.L_*); mplan (B, NMP_FIXED + K NSE) the metrics plan (mfcbench.metrics MP_*:
     first step of the steady-state window, settling band, step events of the reference);
@@ -237,7 +240,7 @@ def run_batch(
     ee_prev = np.zeros(3)
     sr = np.zeros((max((mplan.shape[1] - NMP_FIXED) // NSE, 1), NSR))
     u_last = np.zeros(4)
-    db = np.zeros(dist.shape[2])
+    db = np.zeros(ix.ND)
     # fly_run's arguments: run_batch's own, then the scratch above, in this order
     shared = (
         p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi,
@@ -435,7 +438,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
         cqueue[:, :] = 0.0
         truth[:] = 0.0
         for k in range(db.shape[0]):
-            db[k] = dist[b, 0, k]
+            db[k] = disturbance(dist, b, 0, k)
         plant_truth(x, pb, rot_b, omega_in, db, omega_scratch, dx, truth, rotor)
         # sensors and estimator start on the held vehicle (turn-on biases drawn here)
         for k in range(NXH):
@@ -487,7 +490,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
             if sample:
                 j += 1  # = step // ctrl_steps
                 for k in range(nd):
-                    db[k] = dist[b, j, k]
+                    db[k] = disturbance(dist, b, j, k)
             # ---- plant accelerations on request (oracle differentiator, IMU) ---------------
             spf = False
             if sensing:

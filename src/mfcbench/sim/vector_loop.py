@@ -105,6 +105,7 @@ from .contracts import (
     T_POS,
     T_POWER,
 )
+from .disturbance_rows import disturbance
 from .history import history_fill_nan, write_history
 from .loop import fly_variant
 from .metrics_stage import (
@@ -269,7 +270,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                 actuators_init(omega_hold[j], aring[j])
                 truth[j, :] = 0.0
                 for k in range(nd):
-                    db[j, k] = dist[b, 0, k]
+                    db[j, k] = disturbance(dist, b, 0, k)
                 plant_truth(
                     x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j]
                 )
@@ -324,7 +325,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                         li[j, vs.LI_SAMPLE] = jj + 1
                         b = j0 + j
                         for k in range(nd):  # the block's disturbance rows (db: the start's)
-                            s[(s_d + k) * vb + j] = dist[b, jj, k]
+                            s[(s_d + k) * vb + j] = disturbance(dist, b, jj, k)
                         if oracle and li[j, vs.LI_ORACLE] == 1:
                             now |= vs.NOW_ACC
                     if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
@@ -661,9 +662,7 @@ def vector_loop(*args: Any, threads: int | None = None, block: int | None = None
 
     def work(t: int) -> None:
         scratch = np.zeros(bk.scratch_rows(nmax) * vb)
-        lanes = vs.lane_arrays(
-            vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, dist.shape[2], *depths
-        )
+        lanes = vs.lane_arrays(vb, x0.shape[1], nmax, alg_w.shape[2], nev, depth, ix.ND, *depths)
         run(
             cuts[t], cuts[t + 1], p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3,
             theta, sig_lo, sig_hi, refs, ref_id, dist, noise_std, noise_bias, sp, ep, seeds, lim,
