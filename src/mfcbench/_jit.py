@@ -128,6 +128,22 @@ def leaf_kernel(func: F) -> F:
     return _twins(func, LEAF_OPTIONS)
 
 
+def inlined_kernel(func: F) -> F:
+    """A ``leaf_kernel`` that LLVM inlines into each compiled caller (:mod:`mfcbench._pipeline`:
+    LLVM's ``alwaysinline``): for a large stage called once per step, the cascade, whose call
+    passed its twelve arrays as 117 words on the stack, 4.6 % of the vectorised PID step
+    (benchmarks/kernel_profile.py --annotate). numba types and lowers it once, as for any
+    kernel; inlined at numba IR level instead (``inline="always"``), the caller's own typing
+    and lowering grew superlinearly (the vectorised loop's compile +35 %). With numba's own
+    pipeline (:func:`_pipeline`'s fallback) an ordinary ``leaf_kernel``."""
+    try:
+        from ._pipeline import LLVM_INLINE
+    except ImportError:
+        return leaf_kernel(func)
+    setattr(func, LLVM_INLINE, True)
+    return _twins(func, LEAF_OPTIONS)
+
+
 def piece(func: F) -> F:
     """A scalar piece of physics (scalars in, scalars out) that the scalar kernels and the
     vectorised batch kernel call, so that each equation is written once. An ordinary compiled

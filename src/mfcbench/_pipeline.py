@@ -1,4 +1,5 @@
-"""numba's nopython compiler pipeline with a cheaper IR-level inliner, for every kernel.
+"""numba's nopython compiler pipeline with a cheaper IR-level inliner and LLVM-level inlining
+of marked kernels, for every kernel.
 
 A function compiled with ``inline="always"`` (:func:`mfcbench._jit.inline_leaf`) is inlined
 into its callers by numba's ``InlineInlinables`` pass, on the untyped IR, at every call site
@@ -16,8 +17,13 @@ That was about 4 s of CPU time (in ``copy.deepcopy``, a sixth of the 6-controlle
 cold compile, benchmarks/compile_profile.py). :class:`InlineInlinablesOnce` does the same
 inlining with the callee's untyped IR built once per process (the same IR every time: the
 pipeline is a function of the callee's code) and one copy per site with one memo for all
-its blocks; every other pass is numba's. The inlined IR is the same, statement for
-statement (fresh variable names), so the machine code and the numbers are the same.
+its blocks. The inlined IR is the same, statement for statement (fresh variable names), so
+the machine code and the numbers are the same.
+
+The lowering pass is numba's with one addition (:class:`NativeLoweringMarked`): a kernel
+marked with :data:`LLVM_INLINE` (:func:`mfcbench._jit.inlined_kernel`) gets LLVM's
+``alwaysinline`` attribute, so that LLVM inlines its compiled code into its callers (without
+IEEE-relaxing flags inlining changes no result). Every other pass is numba's.
 """
 
 from __future__ import annotations
@@ -25,7 +31,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
-from numba.core import compiler, ir, ir_utils
+from numba.core import compiler, ir, ir_utils, lowering
 from numba.core.compiler_machinery import PassManager, register_pass
 from numba.core.inline_closurecall import (
     InlineWorker,
@@ -45,9 +51,14 @@ from numba.core.ir_utils import (
     replace_vars,
     simplify_CFG,
 )
+from numba.core.typed_passes import NativeLowering
 from numba.core.untyped_passes import InlineInlinables
 
-__all__ = ["Compiler", "InlineInlinablesOnce"]
+__all__ = ["LLVM_INLINE", "Compiler", "InlineInlinablesOnce", "NativeLoweringMarked"]
+
+#: attribute of a Python function whose compiled code LLVM inlines into every compiled caller
+#: (:func:`mfcbench._jit.inlined_kernel`)
+LLVM_INLINE = "_mfcbench_llvm_inline"
 
 #: (callee, enable_ssa, flags) -> the callee's IR after the untyped pipeline (never mutated:
 #: each site inlines a copy)
@@ -185,8 +196,37 @@ class InlineInlinablesOnce(InlineInlinables):
         return True
 
 
+class _MarkedLower(lowering.Lower):
+    """numba's lowering, which marks the function ``alwaysinline`` (an LLVM function attribute)
+    when its Python function carries :data:`LLVM_INLINE`. numba links a callee's module into
+    each caller's before LLVM optimises the caller, and LLVM's inliner then inlines it there:
+    the callee is typed and lowered once, and its call (each array argument a struct of
+    pointer, sizes and strides, pushed on the stack) disappears. The mark is in the module that
+    numba caches for linking, so a caller compiled later against the cached callee inlines it
+    too."""
+
+    def post_lower(self) -> None:
+        super().post_lower()
+        if getattr(self.func_ir.func_id.func, LLVM_INLINE, False):
+            self.function.attributes.add("alwaysinline")
+
+
+@register_pass(mutates_CFG=True, analysis_only=False)
+class NativeLoweringMarked(NativeLowering):
+    """numba's native lowering with :class:`_MarkedLower`."""
+
+    _name = "native_lowering"
+
+    @property
+    def lowering_class(self) -> type[lowering.Lower]:
+        return _MarkedLower
+
+
+_SWAPS = {InlineInlinables: InlineInlinablesOnce, NativeLowering: NativeLoweringMarked}
+
+
 def _swap_inliner(pm: PassManager) -> PassManager:
-    pm.passes = [(InlineInlinablesOnce if p is InlineInlinables else p, d) for p, d in pm.passes]
+    pm.passes = [(_SWAPS.get(p, p), d) for p, d in pm.passes]
     pm.finalize()
     return pm
 
@@ -197,8 +237,8 @@ def untyped_pipeline(state: Any, name: str = "untyped") -> PassManager:
 
 
 class Compiler(compiler.CompilerBase):
-    """numba's nopython pipeline with :class:`InlineInlinablesOnce` (``pipeline_class`` of
-    every kernel, :mod:`mfcbench._jit`)."""
+    """numba's nopython pipeline with :class:`InlineInlinablesOnce` and
+    :class:`NativeLoweringMarked` (``pipeline_class`` of every kernel, :mod:`mfcbench._jit`)."""
 
     def define_pipelines(self) -> list[PassManager]:
         return [_swap_inliner(compiler.DefaultPassBuilder.define_nopython_pipeline(self.state))]

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import inline_leaf, leaf_kernel
+from .._jit import inline_leaf, inlined_kernel, leaf_kernel
 from ..angles import wrap_angle
 from ..references.base import REF_ACC, REF_POS, REF_VEL, REF_YAW, REF_YAW_ACC, REF_YAW_RATE
 from ..sim.contracts import (
@@ -273,7 +273,7 @@ def _write_diag(cs, phi_r, theta_r, clipped, diag):
         diag[DG_SLIDE + ch] = cs[ch, S_SLIDE]
 
 
-@leaf_kernel
+@inlined_kernel
 def cascade_sample(
     inner, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
 ):
