@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from mfcbench import Effects, Plant, make_airframe
 from mfcbench.control.config import ChannelGains, ControllerConfig
 from mfcbench.metrics import M_DIVERGED
 from mfcbench.references import Circle, Trajectory3D, YawRate
-from mfcbench.sim.batch import RunSpec, simulate_runs
+from mfcbench.sim.batch import RunResult, RunSpec, simulate_runs
 from mfcbench.sim.vector_loop import simulate_runs_vector, vector_loop
 
 TARGET_BATCH = 2_000_000
@@ -68,6 +69,28 @@ def _rate(fn, runs: list[RunSpec], repeats: int) -> tuple[float, int]:  # type: 
     return best, diverged
 
 
+def _rate_paired(
+    fn: Callable[[list[RunSpec]], list[RunResult]],
+    runs: list[RunSpec],
+    repeats: int,
+    reference: Callable[[], float | None] | None,
+) -> tuple[float, int, list[float]]:
+    """``_rate`` with the reference (RotorPy's vehicle step) measured after each repetition:
+    the same procedure for both (best of the rounds), on the same stretch of the machine's
+    time. Returns (best rate, diverged runs, the reference's rate of each round)."""
+    steps = sum(s.n_steps for s in runs)
+    best, diverged, ref = 0.0, 0, []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        res = fn(runs)
+        best = max(best, steps / (time.process_time() - c0))
+        diverged = sum(int(r.metrics[M_DIVERGED] > 0.5) for r in res)
+        rate = reference() if reference is not None else None
+        if rate:
+            ref.append(rate)
+    return best, diverged, ref
+
+
 def _kernel_rate(runs: list[RunSpec], repeats: int) -> float:
     """The vectorised kernel alone (the arrays packed once by simulate_runs)."""
     captured: list[tuple[object, ...]] = []
@@ -81,7 +104,9 @@ def _kernel_rate(runs: list[RunSpec], repeats: int) -> float:
     return best
 
 
-def run(repeats: int = 3) -> dict[str, float]:
+def run(repeats: int = 3, reference: Callable[[], float | None] | None = None) -> dict[str, float]:
+    """The figures; with ``reference`` (bench_rotorpy.steps_per_s), RotorPy's vehicle step is
+    measured between the repetitions of the PID batch: ``rotorpy`` its best round."""
     for case in ("smc_mfc", "pid500"):
         simulate_runs_vector(specs(case, 2, 0.1))  # compile or load the cache
         simulate_runs_vector(specs(case, 1, 0.1))
@@ -92,7 +117,11 @@ def run(repeats: int = 3) -> dict[str, float]:
     out["smc_mfc_kernel"] = _kernel_rate(batch, repeats)
     out["smc_mfc_staged"], _ = _rate(simulate_runs, batch[:100], repeats)
     batch = specs("pid500", 1000, 4.0)
-    out["pid_batch"], out["pid_div"] = _rate(simulate_runs_vector, batch, repeats)
+    out["pid_batch"], out["pid_div"], ref = _rate_paired(
+        simulate_runs_vector, batch, repeats, reference
+    )
+    if ref:
+        out["rotorpy"] = max(ref)
     out["pid_kernel"] = _kernel_rate(batch, repeats)
     one = specs("pid500", 1, 200.0)
     out["pid_one"], _ = _rate(simulate_runs_vector, one, repeats)
@@ -114,9 +143,11 @@ def report(
         f"{r['pid_one']:,.0f} steps/s (staged loop {r['pid_one_staged']:,.0f}); diverged "
         f"runs: {r['pid_div']:.0f}",
     ]
+    rotorpy = r.get("rotorpy", rotorpy)
     if rotorpy:
         lines.append(
-            f"  against RotorPy ({rotorpy:,.0f} steps/s, same run): batch "
+            f"  against RotorPy ({rotorpy:,.0f} steps/s, best of rounds measured between the "
+            "batch's repetitions): batch "
             f"{r['pid_batch'] / rotorpy:,.0f}x (kernel alone {r['pid_kernel'] / rotorpy:,.0f}x), "
             f"one vehicle {r['pid_one'] / rotorpy:,.0f}x, "
             f"staged loop one vehicle {r['pid_one_staged'] / rotorpy:,.0f}x "
@@ -136,7 +167,7 @@ if __name__ == "__main__":
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     import bench_rotorpy
 
-    res = run()
+    res = run(reference=bench_rotorpy.steps_per_s)
     rp, rp_closed = bench_rotorpy.steps_per_s(), bench_rotorpy.closed_loop_steps_per_s()
     print("\n".join(report(res, rp, rp_closed)))
     print(f"load: {os.getloadavg()}")
