@@ -39,7 +39,8 @@ def main() -> None:
     print(f"load (uptime): {', '.join(f'{x:.2f}' for x in os.getloadavg())}")
     # RotorPy's vehicle step measured again between the PID batch's repetitions: the ratio
     # compares two best-of-rounds figures of the same stretch of time (the machine's speed
-    # moves, and RotorPy's more than the kernels': 555 and 1,285 steps/s in two runs of 05:18)
+    # moves, and RotorPy's more than the kernels': 555 and 1,285 steps/s in two runs three
+    # minutes apart)
     loop = bench_vector_loop.run(reference=bench_rotorpy.steps_per_s)
     rp_closed = bench_rotorpy.closed_loop_steps_per_s()
     for line in bench_vector_loop.report(loop, rp, rp_closed):
