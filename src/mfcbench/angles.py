@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from ._jit import inline_leaf, leaf_kernel
+from ._jit import inline_leaf, inlined_kernel
 
 _TWO_PI = 2.0 * math.pi
 
@@ -35,7 +35,7 @@ def euler_rates(phi, theta, p, q, r):
     return p + sph * tth * q + cph * tth * r, cph * q - sph * r, (sph * q + cph * r) / cth
 
 
-@leaf_kernel
+@inlined_kernel
 def attitude_error_angle(phi_a, theta_a, psi_a, phi_b, theta_b, psi_b):
     """Angle [rad] of the rotation between two attitudes given as eq. (1) Euler angles:
     2 atan2(|v|, |w|) of the quaternion q_a^* q_b, q = q_z(psi) q_y(theta) q_x(phi).

@@ -9,14 +9,14 @@ whenever the ideal measurement is fresh; xhat is held in between.
 
 from __future__ import annotations
 
-from .._jit import leaf_kernel
+from .._jit import inlined_kernel
 from ..angles import euler_rates
 from ..sim.contracts import M_IDEAL, S_POS, XH_EUL_RATE
 
 __all__ = ["ideal_estimate"]
 
 
-@leaf_kernel
+@inlined_kernel
 def ideal_estimate(meas, fresh, small_angle, xhat):
     """Update xhat from a fresh ideal measurement; return True when it did."""
     if fresh[S_POS] < 0.5:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import inline_leaf, leaf_kernel
+from .._jit import inline_leaf, inlined_kernel, leaf_kernel
 from ..angles import attitude_error_angle, wrap_angle
 from ..metrics import (
     E_PHI,
@@ -144,7 +144,7 @@ def control_metrics(metrics, b, ms, u, u_last, weight, saturated):
         ms[MS_SAT] += 1.0
 
 
-@leaf_kernel
+@inlined_kernel
 def estimation_errors(metrics, b, ms, xhat, truth, t, ee, ee_prev):
     """Estimation error of xhat against truth at time t [s] into ee (NEE,), and its norms
     accumulated (trapezoid from the previous evaluation) into the est_* metrics."""
