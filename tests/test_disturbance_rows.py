@@ -15,13 +15,21 @@ from mfcbench import Effects, Plant, make_airframe
 from mfcbench.dynamics import indices as ix
 from mfcbench.references import Circle, Trajectory3D, YawRate
 from mfcbench.sim.batch import RunSpec, simulate_runs
-from mfcbench.sim.disturbance_rows import AT_ROWS, disturbance, disturbance_rows
+from mfcbench.sim.disturbance_rows import AT_ROWS, disturbance_row, disturbance_rows
 
 from .control_helpers import controller
 
 
 def _rows(k: int, seed: int) -> np.ndarray:
     return np.random.default_rng(seed).normal(size=(k, ix.ND))
+
+
+def disturbance(at: np.ndarray, b: int, j: int, k: int) -> float:
+    """Entry k of run b's row j as the kernels read it (every other slot of a strided row)."""
+    out = np.full(3 * ix.ND, np.nan)
+    disturbance_row(at, b, j, out, 1, 3)
+    assert np.isnan(out[0::3]).all() and np.isnan(out[2::3]).all()  # only its own slots
+    return float(out[1 + 3 * k])
 
 
 def test_the_table_reads_each_runs_entries_and_zeros_past_its_rows() -> None:

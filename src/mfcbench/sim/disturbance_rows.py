@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from .._jit import nested_leaf
 from ..dynamics import indices as ix
 
-__all__ = ["AT_ADDRESS", "AT_ROWS", "disturbance", "disturbance_rows"]
+__all__ = ["AT_ADDRESS", "AT_ROWS", "disturbance_row", "disturbance_rows"]
 
 AT_ADDRESS, AT_ROWS = 0, 1
 _ND = ix.ND
@@ -50,11 +50,16 @@ def _load_f64(typingctx, address):
 
 
 @nested_leaf
-def disturbance(at, b, j, k):
-    """Entry k of run b's disturbance row j (RunSpec.dist's units); 0 past the run's rows."""
+def disturbance_row(at, b, j, out, first, stride):
+    """Run b's disturbance row j (RunSpec.dist's units) into out[first + k stride], k < ND;
+    zeros past the run's rows."""
     if j < at[b, AT_ROWS]:
-        return _load_f64(at[b, AT_ADDRESS] + _ITEM * (j * _ND + k))  # type: ignore[call-arg]
-    return 0.0
+        address = at[b, AT_ADDRESS] + _ITEM * _ND * j
+        for k in range(_ND):
+            out[first + k * stride] = _load_f64(address + _ITEM * k)  # type: ignore[call-arg]
+    else:
+        for k in range(_ND):
+            out[first + k * stride] = 0.0
 
 
 class _Owner(np.ndarray):

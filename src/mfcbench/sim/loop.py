@@ -107,7 +107,7 @@ from .contracts import (
     T_POS,
     T_POWER,
 )
-from .disturbance_rows import disturbance
+from .disturbance_rows import disturbance_row
 from .history import history_fill_nan, write_history
 from .metrics_stage import (
     MS_CTRL,
@@ -425,7 +425,6 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
         theta_m = theta[b, 0]
         lo_m = sig_lo[b, 0]
         hi_m = sig_hi[b, 0]
-        nd = db.shape[0]
         for k in range(nx):
             x[k] = x0[b, k]
             dx[k] = 0.0
@@ -437,8 +436,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
         actuators_init(omega_hold, aring)
         cqueue[:, :] = 0.0
         truth[:] = 0.0
-        for k in range(db.shape[0]):
-            db[k] = disturbance(dist, b, 0, k)
+        disturbance_row(dist, b, 0, db, 0, 1)
         plant_truth(x, pb, rot_b, omega_in, db, omega_scratch, dx, truth, rotor)
         # sensors and estimator start on the held vehicle (turn-on biases drawn here)
         for k in range(NXH):
@@ -489,8 +487,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                 c_phase = 0
             if sample:
                 j += 1  # = step // ctrl_steps
-                for k in range(nd):
-                    db[k] = disturbance(dist, b, j, k)
+                disturbance_row(dist, b, j, db, 0, 1)
             # ---- plant accelerations on request (oracle differentiator, IMU) ---------------
             spf = False
             if sensing:

@@ -105,7 +105,7 @@ from .contracts import (
     T_POS,
     T_POWER,
 )
-from .disturbance_rows import disturbance
+from .disturbance_rows import disturbance_row
 from .history import history_fill_nan, write_history
 from .loop import fly_variant
 from .metrics_stage import (
@@ -269,8 +269,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                     omega_cmd[j, i] = omega_hold[j, i]
                 actuators_init(omega_hold[j], aring[j])
                 truth[j, :] = 0.0
-                for k in range(nd):
-                    db[j, k] = disturbance(dist, b, 0, k)
+                disturbance_row(dist, b, 0, db[j], 0, 1)
                 plant_truth(
                     x, pb, rot[b], omega_in[j], db[j], omega_scratch[j], dxl[j], truth[j], rotor[j]
                 )
@@ -324,8 +323,8 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                         li[j, vs.LI_NEXT_CTRL] = step + li[j, vs.LI_CTRL]
                         li[j, vs.LI_SAMPLE] = jj + 1
                         b = j0 + j
-                        for k in range(nd):  # the block's disturbance rows (db: the start's)
-                            s[(s_d + k) * vb + j] = disturbance(dist, b, jj, k)
+                        # the block's disturbance rows (db: the start's)
+                        disturbance_row(dist, b, jj, s, s_d * vb + j, vb)
                         if oracle and li[j, vs.LI_ORACLE] == 1:
                             now |= vs.NOW_ACC
                     if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
