@@ -131,11 +131,12 @@ def leaf_kernel(func: F) -> F:
 def inlined_kernel(func: F) -> F:
     """A ``leaf_kernel`` that LLVM inlines into each compiled caller (:mod:`mfcbench._pipeline`:
     LLVM's ``alwaysinline``): for the stages the loops call once per lane and controller
-    sample (the cascade, the ideal estimate, the estimation errors), whose calls pass every
-    array as a struct on the stack: the cascade's twelve arrays were 117 words, 4.6 % of the
-    vectorised PID step (benchmarks/kernel_profile.py --annotate). numba types and lowers it
-    once, as for any kernel; inlined at numba IR level instead (``inline="always"``), the
-    caller's own typing and lowering grew superlinearly (the vectorised loop's compile +35 %).
+    sample (the cascade, the ideal estimate, the estimation errors, the disturbance row),
+    whose calls pass every array as a struct on the stack: the cascade's twelve arrays were
+    117 words, 4.6 % of the vectorised PID step (benchmarks/kernel_profile.py --annotate).
+    numba types and lowers it once, as for any kernel; inlined at numba IR level instead
+    (``inline="always"``), the caller's own typing and lowering grew superlinearly (the
+    vectorised loop's compile +35 %).
     With numba's own pipeline (:func:`_pipeline`'s fallback) an ordinary ``leaf_kernel``."""
     try:
         from ._pipeline import LLVM_INLINE

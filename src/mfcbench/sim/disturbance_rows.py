@@ -26,7 +26,7 @@ from numba import types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from .._jit import nested_leaf
+from .._jit import inlined_kernel
 from ..dynamics import indices as ix
 
 __all__ = ["AT_ADDRESS", "AT_ROWS", "disturbance_row", "disturbance_rows"]
@@ -49,7 +49,7 @@ def _load_f64(typingctx, address):
     return types.float64(address), codegen
 
 
-@nested_leaf
+@inlined_kernel
 def disturbance_row(at, b, j, out, first, stride):
     """Run b's disturbance row j (RunSpec.dist's units) into out[first + k stride], k < ND;
     zeros past the run's rows."""
