@@ -1,12 +1,17 @@
 """The table through which the closed-loop kernels read each run's disturbance rows in place
 (mfcbench.sim.disturbance_rows): the entries read are the run's own, zeros past its rows; the
 table keeps the arrays it points into alive; runs whose rows are short, padded, Fortran-ordered
-or float32 fly the same as their C-ordered float64 twin, in both loops."""
+or float32 fly the same as their C-ordered float64 twin, in both loops; the same code runs as pure
+Python (NUMBA_DISABLE_JIT=1, the debugging path), where the rows are read with ctypes."""
 
 from __future__ import annotations
 
 import dataclasses
 import gc
+import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -89,3 +94,40 @@ def test_short_padded_and_converted_rows_fly_the_same_run(layout: str) -> None:
         assert np.array_equal(r.history, res[0].history, equal_nan=True)
     # the wind acted: the run without disturbances differs
     assert not np.array_equal(res[4].history, res[0].history)
+
+
+def windy_runs() -> list[RunSpec]:
+    """Two short PID runs in a 3 m/s wind (cheap enough for the pure-Python path)."""
+    plant = Plant(make_airframe("X4"), effects=Effects())
+    ref = Trajectory3D(Circle((0, 0, 2), 1.0, 6.0, ramp_time=0.2), YawRate(0.3))
+    rows = np.zeros((30, ix.ND))
+    rows[:, ix.D_WIND] = 3.0
+    rows[10:, ix.D_FORCE + 2] = -0.5
+    return [RunSpec(plant, controller("pid"), ref, duration_s=0.02, dist=rows) for _ in range(2)]
+
+
+def windy_metrics() -> list[list[float]]:
+    out = []
+    for layout in ("staged", "vector"):
+        out += [r.metrics.tolist() for r in simulate_runs(windy_runs(), threads=1, layout=layout)]
+    return out
+
+
+def test_the_pure_python_path_reads_the_same_rows() -> None:
+    code = (
+        "import json; from tests.test_disturbance_rows import windy_metrics; "
+        "print(json.dumps(windy_metrics()))"
+    )
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=root, check=True, capture_output=True, text=True
+    )
+    pure = np.array(json.loads(out.stdout))
+    compiled = np.array(windy_metrics())
+    calm = [
+        r.metrics
+        for r in simulate_runs([dataclasses.replace(s, dist=None) for s in windy_runs()], threads=1)
+    ]
+    assert not np.allclose(compiled[0], calm[0])  # the rows acted
+    np.testing.assert_allclose(pure, compiled, rtol=1e-12, atol=1e-15)

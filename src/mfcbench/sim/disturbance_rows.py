@@ -17,9 +17,11 @@ slice of it (the threaded loop's chunks).
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Sequence
 from typing import Any
 
+import numba
 import numpy as np
 from llvmlite import ir
 from numba import types
@@ -36,17 +38,25 @@ _ND = ix.ND
 _ITEM = 8  # bytes of a float64
 
 
-@intrinsic
-def _load_f64(typingctx, address):
-    """The float64 stored at byte ``address`` (an integer)."""
-    if not isinstance(address, types.Integer):
-        return None
+if numba.config.DISABLE_JIT:  # type: ignore[attr-defined]  # pure Python (mfcbench._jit)
 
-    def codegen(context, builder, signature, args):
-        pointer = builder.inttoptr(args[0], ir.DoubleType().as_pointer())
-        return builder.load(pointer)
+    def _load_f64(address):
+        """The float64 stored at byte ``address`` (an integer)."""
+        return ctypes.c_double.from_address(int(address)).value
 
-    return types.float64(address), codegen
+else:
+
+    @intrinsic
+    def _load_f64(typingctx, address):
+        """The float64 stored at byte ``address`` (an integer)."""
+        if not isinstance(address, types.Integer):
+            return None
+
+        def codegen(context, builder, signature, args):
+            pointer = builder.inttoptr(args[0], ir.DoubleType().as_pointer())
+            return builder.load(pointer)
+
+        return types.float64(address), codegen
 
 
 @inlined_kernel
@@ -56,7 +66,7 @@ def disturbance_row(at, b, j, out, first, stride):
     if j < at[b, AT_ROWS]:
         address = at[b, AT_ADDRESS] + _ITEM * _ND * j
         for k in range(_ND):
-            out[first + k * stride] = _load_f64(address + _ITEM * k)  # type: ignore[call-arg]
+            out[first + k * stride] = _load_f64(address + _ITEM * k)
     else:
         for k in range(_ND):
             out[first + k * stride] = 0.0
