@@ -12,7 +12,9 @@ page faults. The kernels read each run's own array instead, through a table of a
 
 and a row past a run's last is zeros, as the packed array's padding was: the same numbers.
 The table keeps the arrays it points into alive (its base holds them), and so does every
-slice of it (the threaded loop's chunks).
+slice of it (the threaded loop's chunks). Compiled, an entry is one load from its address (an
+LLVM intrinsic); as pure Python (``NUMBA_DISABLE_JIT=1``) a ctypes read of the same address.
+The table is for the process that made it: addresses mean nothing in another.
 """
 
 from __future__ import annotations
