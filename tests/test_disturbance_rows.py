@@ -8,10 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import gc
-import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -23,6 +19,7 @@ from mfcbench.sim.batch import RunSpec, simulate_runs
 from mfcbench.sim.disturbance_rows import AT_ROWS, disturbance_row, disturbance_rows
 
 from .control_helpers import controller
+from .pure_python import pure_python
 
 
 def _rows(k: int, seed: int) -> np.ndarray:
@@ -114,16 +111,9 @@ def windy_metrics() -> list[list[float]]:
 
 
 def test_the_pure_python_path_reads_the_same_rows() -> None:
-    code = (
-        "import json; from tests.test_disturbance_rows import windy_metrics; "
-        "print(json.dumps(windy_metrics()))"
+    pure = np.array(
+        pure_python("from tests.test_disturbance_rows import windy_metrics", "windy_metrics()")
     )
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, cwd=root, check=True, capture_output=True, text=True
-    )
-    pure = np.array(json.loads(out.stdout))
     compiled = np.array(windy_metrics())
     calm = [
         r.metrics

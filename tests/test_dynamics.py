@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -15,6 +11,8 @@ from scipy.integrate import solve_ivp
 from mfcbench import Effects, Plant, initial_state, make_airframe, simulate
 from mfcbench.dynamics.indices import X_OMEGA, X_RATE
 from mfcbench.dynamics.plant import state_derivative
+
+from .pure_python import pure_python
 
 RATES = slice(X_RATE, X_RATE + 3)
 
@@ -129,18 +127,13 @@ def test_rk4_converges_at_fourth_order_to_dop853() -> None:
 def test_compiled_and_pure_python_paths_agree() -> None:
     plant, cmd, x0 = _full_plant()
     tr = simulate(plant, cmd[None, :], 1e-3, substeps=300, x0=x0, wind=WIND)
-    code = (
-        "import json, numpy as np; from tests.test_dynamics import _full_plant, WIND; "
-        "from mfcbench import simulate; p, c, x0 = _full_plant(); "
-        "print(json.dumps(simulate(p, c[None, :], 1e-3, substeps=300, x0=x0, wind=WIND)"
-        ".state[-1].tolist()))"
+    pure = np.array(
+        pure_python(
+            "from tests.test_dynamics import _full_plant, WIND; from mfcbench import simulate; "
+            "p, c, x0 = _full_plant()",
+            "simulate(p, c[None, :], 1e-3, substeps=300, x0=x0, wind=WIND).state[-1].tolist()",
+        )
     )
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, cwd=root, check=True, capture_output=True, text=True
-    )
-    pure = np.array(json.loads(out.stdout))
     assert np.abs(pure - tr.state[-1]).max() < 1e-12
 
 

@@ -4,11 +4,7 @@ delayed measurement is fused at its time of validity."""
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import subprocess
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -27,6 +23,8 @@ from mfcbench.sensors.config import (
     PositionSpec,
     SensorSuite,
 )
+
+from .pure_python import pure_python
 
 DT = 1e-3
 G = 9.80665
@@ -217,15 +215,7 @@ def short_run(kind: str) -> NDArray[np.float64]:
 
 @pytest.mark.parametrize("kind", ["ekf", "complementary"])
 def test_compiled_and_pure_python_paths_agree(kind: str) -> None:
-    code = (
-        "import json; from tests.test_estimation import short_run; "
-        f"print(json.dumps(short_run('{kind}').tolist()))"
+    pure = pure_python(
+        "from tests.test_estimation import short_run", f"short_run('{kind}').tolist()"
     )
-    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, cwd=root, check=True, capture_output=True, text=True
-    )
-    np.testing.assert_allclose(
-        np.array(json.loads(out.stdout)), short_run(kind), rtol=0, atol=1e-12
-    )
+    np.testing.assert_allclose(np.array(pure), short_run(kind), rtol=0, atol=1e-12)

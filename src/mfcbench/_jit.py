@@ -141,9 +141,10 @@ def inlined_kernel(func: F) -> F:
     try:
         from ._pipeline import LLVM_INLINE
     except ImportError:
-        return leaf_kernel(func)
-    setattr(func, LLVM_INLINE, True)
-    return _twins(func, LEAF_OPTIONS)
+        pass
+    else:
+        setattr(func, LLVM_INLINE, True)
+    return leaf_kernel(func)
 
 
 def piece(func: F) -> F:
