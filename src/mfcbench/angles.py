@@ -1,8 +1,11 @@
-"""Angle helpers shared by the stages: wrapping, Euler-rate kinematics (eq. 3), attitude error."""
+"""Angle helpers shared by the stages: wrapping, Euler-rate kinematics (eq. 3), attitude error,
+and the memo of sines and cosines two stages need of one angle."""
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from ._jit import inline_leaf, inlined_kernel
 
@@ -28,11 +31,45 @@ def wrap_angle(a):
 @inline_leaf
 def euler_rates(phi, theta, p, q, r):
     """(phi', theta', psi') [rad/s] from the body rates p, q, r [rad/s], eq. (3)."""
-    sph = math.sin(phi)
-    cph = math.cos(phi)
-    cth = math.cos(theta)
-    tth = math.tan(theta)
+    return euler_rates_of(math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta), p, q, r)
+
+
+@inline_leaf
+def euler_rates_of(sph, cph, cth, tth, p, q, r):
+    """Eq. (3) from sin phi, cos phi, cos theta, tan theta: for a caller that keeps them."""
     return p + sph * tth * q + cph * tth * r, cph * q - sph * r, (sph * q + cph * r) / cth
+
+
+@inline_leaf
+def memo_cos(x, memo, k):
+    """cos x, read from the entry memo[k:k + 3] = (angle, cos, sin) when its angle is x (the
+    bits cos would give: cos(-0.0) = cos(0.0)), else computed and kept there. For the cosines
+    that two stages need of one value (layout: sim.contracts, trig)."""
+    if memo[k] == x:
+        return memo[k + 1]
+    c = math.cos(x)
+    memo[k] = x
+    memo[k + 1] = c
+    memo[k + 2] = np.nan
+    return c
+
+
+@inline_leaf
+def memo_sincos(x, memo, k):
+    """(sin x, cos x) by the entry memo[k:k + 3] as :func:`memo_cos`; a hit needs the sine
+    (not NaN) and the angle's sign (sin(-0.0) is -0.0)."""
+    if (
+        memo[k] == x
+        and not math.isnan(memo[k + 2])
+        and math.copysign(1.0, memo[k]) == math.copysign(1.0, x)
+    ):
+        return memo[k + 2], memo[k + 1]
+    s = math.sin(x)
+    c = math.cos(x)
+    memo[k] = x
+    memo[k + 1] = c
+    memo[k + 2] = s
+    return s, c
 
 
 @inlined_kernel
@@ -75,3 +112,10 @@ def _quat(phi, theta, psi):
         cy * sp * cr + sy * cp * sr,
         sy * cp * cr - cy * sp * sr,
     )
+
+
+@inline_leaf
+def memo_clear(memo):
+    """Every entry of the memo empty (a NaN angle matches no angle)."""
+    for k in range(memo.shape[0]):
+        memo[k] = np.nan

@@ -16,7 +16,9 @@ Writes cmd[0:4] = (u_z, u_phi, u_theta, u_psi) at LEVEL_U (or, with O_LEVEL_OUT 
 LEVEL_THRUST_ATTITUDE, (thrust, phi_r, theta_r, psi_r) for :func:`attitude_stage`), and diag
 (NDIAG,): phi_r, theta_r, thrust clipped, the six channel estimates and sliding variables.
 Its own state: cs (6, NCS) and the algebraic estimator windows buf_y, buf_v, buf_vd (6, nw).
-The cascade never knows how xhat was made.
+The cascade never knows how xhat was made. trig (NTRIG,) lends it the cosines of xhat's angles
+that the estimator computed, when it did (only as a value and its function: the same bits), and
+keeps those of the reference yaw.
 
 One sample: z channel -> u_z (clipped to the thrust limits); x and y channels -> virtual inputs
 u_x, u_y (eq. 20); desired angles phi_r, theta_r (eq. 21) within the tilt limit; a second-order
@@ -28,7 +30,7 @@ from __future__ import annotations
 import math
 
 from .._jit import inline_leaf, inlined_kernel, leaf_kernel
-from ..angles import wrap_angle
+from ..angles import memo_cos, memo_sincos, wrap_angle
 from ..references.base import REF_ACC, REF_POS, REF_VEL, REF_YAW, REF_YAW_ACC, REF_YAW_RATE
 from ..sim.contracts import (
     DG_FHAT,
@@ -39,6 +41,9 @@ from ..sim.contracts import (
     LEVEL_THRUST_ATTITUDE,
     LEVEL_U,
     T_EUL,
+    TG_PHI,
+    TG_PSI_R,
+    TG_THETA,
     XH_ACC,
     XH_EUL,
     XH_EUL_ACC,
@@ -214,7 +219,7 @@ def _attitude_loop(
         # exact-in-velocity semi-implicit Euler over one controller sample
         cs[ch, S_REF_D] += dtc * acc_f
         cs[ch, S_REF_PREV] += dtc * cs[ch, S_REF_D]
-    for ch in (CH_PHI, CH_THETA, CH_PSI):
+    for ch in range(CH_PHI, CH_PSI + 1):  # phi, theta, psi (a range: no tuple to index)
         _fill_estimates(est, ready, ch, alg_w, buf_y, buf_v, buf_vd, nbuf)
         # the channel's output, rate, oracle acceleration, reference and its derivatives,
         # Fbar from the gyroscopic coupling and beta = 1 / I (eq. 19)
@@ -275,7 +280,25 @@ def _write_diag(cs, phi_r, theta_r, clipped, diag):
 
 @inlined_kernel
 def cascade_sample(
-    inner, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+    inner,
+    j,
+    xhat,
+    ref,
+    i,
+    g,
+    ob,
+    alg_w,
+    dtc,
+    u_prev,
+    cs,
+    cx,
+    buf_y,
+    buf_v,
+    buf_vd,
+    est,
+    cmd,
+    diag,
+    trig,
 ):
     """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd. Not
     ``inner``: the whole cascade (:func:`cascade_step`); ``inner``: the shipped inner loop on a
@@ -315,8 +338,7 @@ def cascade_sample(
             # eq. (20) at the estimated attitude, trapezoid of its start and end values: the
             # estimates F_hat must not absorb the lag of the attitude loop (it would close a fast
             # loop through it and destabilise x, y)
-            sph = math.sin(xhat[XH_EUL])
-            cph = math.cos(xhat[XH_EUL])
+            sph, cph = memo_sincos(xhat[XH_EUL], trig, TG_PHI)
             sth = math.sin(xhat[XH_EUL + 1])
             sps = math.sin(xhat[XH_EUL + 2])
             cps = math.cos(xhat[XH_EUL + 2])
@@ -350,14 +372,16 @@ def cascade_sample(
         ready, nbuf = _window_state(g, ob, cx, nw)
 
         # ---- z channel, then the x, y channels (virtual inputs, eq. 20, beta = u_z / m) -------
-        beta_z = math.cos(xhat[XH_EUL]) * math.cos(xhat[XH_EUL + 1]) / m_nom
+        beta_z = memo_cos(xhat[XH_EUL], trig, TG_PHI) * memo_cos(xhat[XH_EUL + 1], trig, TG_THETA)
+        beta_z = beta_z / m_nom
         uz = 0.0
         uz_c = 0.0
         clipped = False
         beta_xy = 0.0
         ux = 0.0
         uy = 0.0
-        for ch in (CH_Z, CH_X, CH_Y):
+        for n in range(3):  # z, then x, y (a range: no tuple to index)
+            ch = CH_Z if n == 0 else (CH_X if n == 1 else CH_Y)
             if ch == CH_Z:
                 fbar = -g_n
                 beta = beta_z
@@ -381,8 +405,7 @@ def cascade_sample(
                 uy = u
         # ---- desired angles, eq. (21), tilt limit -----------------------------------------------
         psi_r = ref[i, REF_YAW]
-        spr = math.sin(psi_r)
-        cpr = math.cos(psi_r)
+        spr, cpr = memo_sincos(psi_r, trig, TG_PSI_R)  # the reference's yaw: mostly constant
         phi_r = math.asin(min(1.0, max(-1.0, ux * spr - uy * cpr)))
         phi_r = min(tilt, max(-tilt, phi_r))
         theta_r = math.asin(min(1.0, max(-1.0, (ux * cpr + uy * spr) / math.cos(phi_r))))
@@ -423,18 +446,18 @@ def cascade_sample(
 
 @leaf_kernel
 def cascade_step(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag, trig
 ):
     """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd."""
     return cascade_sample(
         False, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-        diag,
+        diag, trig,
     )  # fmt: skip
 
 
 @leaf_kernel
 def attitude_stage(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag, trig
 ):
     """The shipped inner loop for a LEVEL_THRUST_ATTITUDE command: cmd = (thrust [N], phi_r,
     theta_r, psi_r [rad]) in, cmd = u (LEVEL_U) out, with this run's attitude gains and law; the
@@ -442,24 +465,24 @@ def attitude_stage(
     to the thrust limits (diag[DG_THRUST_CLIPPED]). Returns LEVEL_U."""
     return cascade_sample(
         True, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-        diag,
+        diag, trig,
     )  # fmt: skip
 
 
 @inline_leaf
 def built_in_command(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag, trig
 ):
     """One sample of a built-in law: :func:`cascade_step`, then the inner loop
     (:func:`attitude_stage`) when the cascade leaves cmd at thrust + attitude; returns the
     level of cmd. Arguments as :func:`cascade_step`."""
     level = cascade_sample(
         False, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-        diag,
+        diag, trig,
     )  # fmt: skip
     if level == LEVEL_THRUST_ATTITUDE:
         level = cascade_sample(
             True, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est,
-            cmd, diag,
+            cmd, diag, trig,
         )  # fmt: skip
     return level

@@ -3,21 +3,26 @@
 Reads meas[M_IDEAL:M_IDEAL + 12] and fresh[S_POS]; writes xhat[0:12] (position [m], velocity
 [m/s], Euler angles [rad], body rates [rad/s]) and xhat[XH_EUL_RATE] [rad/s] by eq. (3) at the
 measured attitude (with ``small_angle``: the measured rates themselves, approximation (11) of the
-eq. (19) model). Rate:
-whenever the ideal measurement is fresh; xhat is held in between.
+eq. (19) model), and leaves eq. (3)'s cos phi, sin phi and cos theta in trig (NTRIG,) at
+TG_PHI, TG_THETA for the controller (beta_z of eq. 20 needs them again). Rate: whenever the
+ideal measurement is fresh; xhat is held in between.
 """
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
 from .._jit import inlined_kernel
-from ..angles import euler_rates
-from ..sim.contracts import M_IDEAL, S_POS, XH_EUL_RATE
+from ..angles import euler_rates_of
+from ..sim.contracts import M_IDEAL, S_POS, TG_PHI, TG_THETA, XH_EUL_RATE
 
 __all__ = ["ideal_estimate"]
 
 
 @inlined_kernel
-def ideal_estimate(meas, fresh, small_angle, xhat):
+def ideal_estimate(meas, fresh, small_angle, xhat, trig):
     """Update xhat from a fresh ideal measurement; return True when it did."""
     if fresh[S_POS] < 0.5:
         return False
@@ -28,7 +33,18 @@ def ideal_estimate(meas, fresh, small_angle, xhat):
         d2 = xhat[10]
         d3 = xhat[11]
     else:
-        d1, d2, d3 = euler_rates(xhat[6], xhat[7], xhat[9], xhat[10], xhat[11])
+        phi = xhat[6]
+        theta = xhat[7]
+        sph = math.sin(phi)
+        cph = math.cos(phi)
+        cth = math.cos(theta)
+        d1, d2, d3 = euler_rates_of(sph, cph, cth, math.tan(theta), xhat[9], xhat[10], xhat[11])
+        trig[TG_PHI] = phi
+        trig[TG_PHI + 1] = cph
+        trig[TG_PHI + 2] = sph
+        trig[TG_THETA] = theta
+        trig[TG_THETA + 1] = cth
+        trig[TG_THETA + 2] = np.nan
     xhat[XH_EUL_RATE] = d1
     xhat[XH_EUL_RATE + 1] = d2
     xhat[XH_EUL_RATE + 2] = d3

@@ -20,8 +20,9 @@ __all__ = ["ideal_measure"]
 
 @leaf_kernel
 def ideal_measure(step, period, t, truth, std, bias, meas, fresh, stamp, rng):
-    """Measure at the steps that are multiples of ``period``; return True when it did."""
-    if step % period != 0:
+    """Measure at the steps that are multiples of ``period``; return True when it did. (At a
+    period of 1 step without the integer division: a modulo costs tens of cycles.)"""
+    if period > 1 and step % period != 0:
         fresh[S_POS] = 0.0
         return False
     for k in range(12):

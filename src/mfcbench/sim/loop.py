@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from .._jit import LEAF_OPTIONS, cache_closure
 from ..airframe.allocation import allocation_stage
+from ..angles import memo_clear
 from ..control.cascade import attitude_stage, built_in_command, cascade_init
 from ..control.layout import NCS
 from ..control.plugin_stage import plugin_controller
@@ -102,6 +103,7 @@ from .contracts import (
     NMEAS,
     NSENS,
     NT,
+    NTRIG,
     NXH,
     T_EUL,
     T_POS,
@@ -241,6 +243,7 @@ def run_batch(
     sr = np.zeros((max((mplan.shape[1] - NMP_FIXED) // NSE, 1), NSR))
     u_last = np.zeros(4)
     db = np.zeros(ix.ND)
+    trig = np.full(NTRIG, np.nan)
     # fly_run's arguments: run_batch's own, then the scratch above, in this order
     shared = (
         p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi,
@@ -251,7 +254,7 @@ def run_batch(
         k1, k2, k3, k4, xs, x, dx, omega_scratch, truth, rotor, meas, fresh, stamp, xhat, xinit,
         ss, rng, ring, es, eb, cmd, cmd_due, diag, omega_cmd, omega_in, omega_hold, u_applied,
         alloc_work, cs, cx, buf_y, buf_v, buf_vd, est, pstate, cqueue, aring, e, e_prev, ms, ee,
-        ee_prev, sr, u_last, db,
+        ee_prev, sr, u_last, db, trig,
     )  # fmt: skip
     fly_run = fly_kernel(*fly_variant(ep, lim))
     for b in range(nb):
@@ -368,6 +371,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
         sr,
         u_last,
         db,
+        trig,
         steps_b,
     ):
         """Run b of :func:`run_batch` from its start to its end or divergence: the arguments of
@@ -451,6 +455,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
             for k in range(NXH):
                 xhat[k] = xinit[k]
         diag[:] = 0.0
+        memo_clear(trig)
         cascade_init(truth, uz_hold, ob, cs, cx, buf_y, buf_v, buf_vd)
         u_applied[:] = 0.0
         u_applied[0] = uz_hold
@@ -510,7 +515,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                 estimator_step(step, meas, fresh, stamp, ep_b, es, eb, xhat, sample)
             else:
                 ideal_measure(step, ideal_steps, t, truth, std_b, bias_b, meas, fresh, stamp, rng)
-                ideal_estimate(meas, fresh, small_angle, xhat)
+                ideal_estimate(meas, fresh, small_angle, xhat, trig)
             if oracle and acc and sample:
                 oracle_accelerations(truth, xhat)
             if sample:
@@ -566,6 +571,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                             est,
                             cmd,
                             diag,
+                            trig,
                         )
                 else:
                     level = built_in_command(
@@ -586,6 +592,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                         est,
                         cmd,
                         diag,
+                        trig,
                     )
                 if dc == 0:
                     due = True

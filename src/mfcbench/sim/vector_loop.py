@@ -46,8 +46,9 @@ from typing import Any
 import numba
 import numpy as np
 
-from .._jit import LEAF_OPTIONS, cache_closure
+from .._jit import LEAF_OPTIONS, cache_closure, inline_leaf
 from ..airframe.allocation import allocation_stage
+from ..angles import memo_clear
 from ..control.cascade import built_in_command, cascade_init
 from ..control.plugin_config import PluginControllerConfig
 from ..dynamics import batch as bk
@@ -137,6 +138,29 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
     euler_block, truth_lane = vs.make_truth_lane(nr, vb)
     spf_lane, acc_lane, motor_rows_lane = vs.make_accel_lanes(nr, vb)
     ncmd = max(nr, 4)
+    # a stage that needs stage 0 of the RK4 step (k1) before the lanes' stages: the events of
+    # every lane first; else each lane's events at the start of its own stages (one pass)
+    early = sensing or oracle
+
+    @inline_leaf
+    def lane_events(step, j, b, li, dist, s):
+        """This step's events of lane j (run b): NOW_SAMPLE (the controller sample, its
+        disturbance row into the block's rows), NOW_ACC (the oracle's accelerations at it),
+        NOW_SPF (the IMU's specific force)."""
+        now = 0
+        if step == li[j, vs.LI_NEXT_CTRL]:
+            now = vs.NOW_SAMPLE
+            jj = li[j, vs.LI_SAMPLE]
+            li[j, vs.LI_NEXT_CTRL] = step + li[j, vs.LI_CTRL]
+            li[j, vs.LI_SAMPLE] = jj + 1
+            # the block's disturbance rows (db: the start's)
+            disturbance_row(dist, b, jj, s, s_d * vb + j, vb)
+            if oracle and li[j, vs.LI_ORACLE] == 1:
+                now |= vs.NOW_ACC
+        if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
+            li[j, vs.LI_NEXT_SPF] = step + li[j, vs.LI_SPF]
+            now |= vs.NOW_SPF
+        return now
 
     @numba.njit(**LEAF_OPTIONS)
     def blocks(
@@ -210,6 +234,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
         cqueue,
         cmd_due,
         eul,
+        trig,
     ):
         """Simulate the runs of blocks first .. last - 1 (block c: runs c vb .. c vb + vb - 1;
         lanes past the batch repeat its last run and are not processed). Arguments as
@@ -288,6 +313,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                 else:  # what both do for ideal estimation (nothing else reads ss, ring, es, eb)
                     vs.ideal_sensing_init(fresh[j], stamp[j], xinit[j], xhat[j])
                 diag[j, :] = 0.0
+                memo_clear(trig[j])
                 cmd[j, :] = 0.0
                 cqueue[j, :, :] = 0.0
                 cascade_init(
@@ -309,30 +335,19 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
             dt = lim[j0, L_DT]
             for step in range(nsteps):
                 t = step * dt
-                # ---- this step's events of every lane; stage 0 of the RK4 step first when a
-                # lane needs the accelerations (IMU specific force, oracle): its k1 is the
-                # staged loop's plant_accelerations, and the step goes on from it ----------
+                # ---- this step's events; with sensing or the oracle those of every lane first,
+                # then stage 0 of the RK4 step when a lane needs the accelerations (IMU specific
+                # force, oracle): its k1 is the staged loop's plant_accelerations, and the step
+                # goes on from it ----------------------------------------------------------------
                 need_k1 = False
-                for j in range(nj):
-                    if lf[j, LF_ACTIVE] < 0.5:
-                        continue
-                    now = 0
-                    if step == li[j, vs.LI_NEXT_CTRL]:
-                        now = vs.NOW_SAMPLE
-                        jj = li[j, vs.LI_SAMPLE]
-                        li[j, vs.LI_NEXT_CTRL] = step + li[j, vs.LI_CTRL]
-                        li[j, vs.LI_SAMPLE] = jj + 1
-                        b = j0 + j
-                        # the block's disturbance rows (db: the start's)
-                        disturbance_row(dist, b, jj, s, s_d * vb + j, vb)
-                        if oracle and li[j, vs.LI_ORACLE] == 1:
-                            now |= vs.NOW_ACC
-                    if li[j, vs.LI_SPF] > 0 and step == li[j, vs.LI_NEXT_SPF]:
-                        li[j, vs.LI_NEXT_SPF] = step + li[j, vs.LI_SPF]
-                        now |= vs.NOW_SPF
-                    li[j, vs.LI_NOW] = now
-                    if now & (vs.NOW_SPF | vs.NOW_ACC):
-                        need_k1 = True
+                if early:
+                    for j in range(nj):
+                        if lf[j, LF_ACTIVE] < 0.5:
+                            continue
+                        now = lane_events(step, j, j0 + j, li, dist, s)
+                        li[j, vs.LI_NOW] = now
+                        if now & (vs.NOW_SPF | vs.NOW_ACC):
+                            need_k1 = True
                 if need_k1:
                     rk4_stage(s, dt, 0)
                 redo = False  # a lane's k1 no longer holds: the whole RK4 step again
@@ -343,7 +358,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                     pb = p[b]
                     ctrl_steps = li[j, vs.LI_CTRL]
                     dtc = dt * ctrl_steps
-                    now = li[j, vs.LI_NOW]
+                    now = li[j, vs.LI_NOW] if early else lane_events(step, j, b, li, dist, s)
                     sample = (now & vs.NOW_SAMPLE) != 0
                     jj = li[j, vs.LI_SAMPLE] - 1
                     ref = refs[ref_id[b]]
@@ -374,7 +389,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                             stamp[j],
                             rng[j],
                         )
-                        ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh)
+                        ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh, trig[j])
                     else:
                         fresh[j, S_POS] = 0.0
                     if oracle and now & vs.NOW_ACC:
@@ -407,6 +422,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                             est[j],
                             cj,
                             dj,
+                            trig[j],
                         )
                         if dc == 0:
                             due = True

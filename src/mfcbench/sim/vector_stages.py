@@ -69,6 +69,7 @@ from .contracts import (
     NMEAS,
     NSENS,
     NT,
+    NTRIG,
     NXH,
     T_ACC,
     T_EUL,
@@ -427,6 +428,7 @@ def lane_arrays(
         z((vb, max(cq_depth, 1), ncmd + 3)),
         z((vb, ncmd)),
         z((3, vb)),
+        np.full((vb, NTRIG), np.nan),
     ]
 
 
