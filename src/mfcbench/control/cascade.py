@@ -280,26 +280,9 @@ def _write_diag(cs, phi_r, theta_r, clipped, diag):
 
 @inlined_kernel
 def cascade_sample(
-    inner,
-    j,
-    xhat,
-    ref,
-    i,
-    g,
-    ob,
-    alg_w,
-    dtc,
-    u_prev,
-    cs,
-    cx,
-    buf_y,
-    buf_v,
-    buf_vd,
-    est,
-    cmd,
-    diag,
-    trig,
-):
+    inner, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
+    diag, trig,
+):  # fmt: skip
     """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd. Not
     ``inner``: the whole cascade (:func:`cascade_step`); ``inner``: the shipped inner loop on a
     LEVEL_THRUST_ATTITUDE command (:func:`attitude_stage`). One kernel for both, so that the
