@@ -13,12 +13,12 @@ import numpy as np
 
 from mfcbench.angles import memo_clear, memo_cos, memo_sincos
 from mfcbench.estimation.ideal import ideal_estimate
-from mfcbench.sim.contracts import M_IDEAL, NMEAS, NSENS, NTRIG, NXH, S_POS, TG_PHI, TG_THETA
+from mfcbench.sim.contracts import M_IDEAL, NMEAS, NSENS, NTM, NXH, S_POS, TM_PHI, TM_THETA
 
 
 @numba.njit(cache=True)
 def _through_memo(a, out):
-    memo = np.empty(NTRIG)
+    memo = np.empty(NTM)
     memo_clear(memo)
     for k in range(a.shape[0]):
         # two readers of one entry, in both orders
@@ -47,8 +47,8 @@ def _reads(memo, x):
 
 
 @numba.njit(cache=True)
-def _estimate(meas, fresh, small_angle, xhat, trig):
-    return ideal_estimate(meas, fresh, small_angle, xhat, trig)
+def _estimate(meas, fresh, small_angle, xhat, trig_memo):
+    return ideal_estimate(meas, fresh, small_angle, xhat, trig_memo)
 
 
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
@@ -97,13 +97,13 @@ def test_ideal_estimate_leaves_its_attitude_functions() -> None:
     fresh = np.zeros(NSENS)
     fresh[S_POS] = 1.0
     xhat = np.zeros(NXH)
-    trig = np.full(NTRIG, np.nan)
-    assert _estimate(meas, fresh, False, xhat, trig)
+    trig_memo = np.full(NTM, np.nan)
+    assert _estimate(meas, fresh, False, xhat, trig_memo)
     phi, theta = xhat[6], xhat[7]
     assert (phi, theta) == (meas[M_IDEAL + 6], meas[M_IDEAL + 7])
-    assert trig[TG_PHI : TG_PHI + 3].tolist() == [phi, math.cos(phi), math.sin(phi)]
-    assert trig[TG_THETA : TG_THETA + 2].tolist() == [theta, math.cos(theta)]
-    assert math.isnan(trig[TG_THETA + 2])
-    untouched = np.full(NTRIG, np.nan)
+    assert trig_memo[TM_PHI : TM_PHI + 3].tolist() == [phi, math.cos(phi), math.sin(phi)]
+    assert trig_memo[TM_THETA : TM_THETA + 2].tolist() == [theta, math.cos(theta)]
+    assert math.isnan(trig_memo[TM_THETA + 2])
+    untouched = np.full(NTM, np.nan)
     assert _estimate(meas, fresh, True, xhat, untouched)
     assert np.all(np.isnan(untouched))

@@ -44,7 +44,7 @@ def euler_rates_of(sph, cph, cth, tth, p, q, r):
 def memo_cos(x, memo, k):
     """cos x, read from the entry memo[k:k + 3] = (angle, cos, sin) when its angle is x (the
     bits cos would give: cos(-0.0) = cos(0.0)), else computed and kept there. For the cosines
-    that two stages need of one value (layout: sim.contracts, trig)."""
+    that two stages need of one value (layout: sim.contracts, trig_memo)."""
     if memo[k] == x:
         return memo[k + 1]
     c = math.cos(x)

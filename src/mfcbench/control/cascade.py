@@ -16,7 +16,7 @@ Writes cmd[0:4] = (u_z, u_phi, u_theta, u_psi) at LEVEL_U (or, with O_LEVEL_OUT 
 LEVEL_THRUST_ATTITUDE, (thrust, phi_r, theta_r, psi_r) for :func:`attitude_stage`), and diag
 (NDIAG,): phi_r, theta_r, thrust clipped, the six channel estimates and sliding variables.
 Its own state: cs (6, NCS) and the algebraic estimator windows buf_y, buf_v, buf_vd (6, nw).
-The cascade never knows how xhat was made. trig (NTRIG,) lends it the cosines of xhat's angles
+The cascade never knows how xhat was made. trig_memo (NTM,) lends it the cosines of xhat's angles
 that the estimator computed, when it did (only as a value and its function: the same bits), and
 keeps those of the reference yaw.
 
@@ -41,9 +41,9 @@ from ..sim.contracts import (
     LEVEL_THRUST_ATTITUDE,
     LEVEL_U,
     T_EUL,
-    TG_PHI,
-    TG_PSI_R,
-    TG_THETA,
+    TM_PHI,
+    TM_PSI_R,
+    TM_THETA,
     XH_ACC,
     XH_EUL,
     XH_EUL_ACC,
@@ -281,7 +281,7 @@ def _write_diag(cs, phi_r, theta_r, clipped, diag):
 @inlined_kernel
 def cascade_sample(
     inner, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-    diag, trig,
+    diag, trig_memo,
 ):  # fmt: skip
     """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd. Not
     ``inner``: the whole cascade (:func:`cascade_step`); ``inner``: the shipped inner loop on a
@@ -321,7 +321,7 @@ def cascade_sample(
             # eq. (20) at the estimated attitude, trapezoid of its start and end values: the
             # estimates F_hat must not absorb the lag of the attitude loop (it would close a fast
             # loop through it and destabilise x, y)
-            sph, cph = memo_sincos(xhat[XH_EUL], trig, TG_PHI)
+            sph, cph = memo_sincos(xhat[XH_EUL], trig_memo, TM_PHI)
             sth = math.sin(xhat[XH_EUL + 1])
             sps = math.sin(xhat[XH_EUL + 2])
             cps = math.cos(xhat[XH_EUL + 2])
@@ -355,8 +355,9 @@ def cascade_sample(
         ready, nbuf = _window_state(g, ob, cx, nw)
 
         # ---- z channel, then the x, y channels (virtual inputs, eq. 20, beta = u_z / m) -------
-        beta_z = memo_cos(xhat[XH_EUL], trig, TG_PHI) * memo_cos(xhat[XH_EUL + 1], trig, TG_THETA)
-        beta_z = beta_z / m_nom
+        cos_phi = memo_cos(xhat[XH_EUL], trig_memo, TM_PHI)
+        cos_theta = memo_cos(xhat[XH_EUL + 1], trig_memo, TM_THETA)
+        beta_z = cos_phi * cos_theta / m_nom
         uz = 0.0
         uz_c = 0.0
         clipped = False
@@ -388,7 +389,7 @@ def cascade_sample(
                 uy = u
         # ---- desired angles, eq. (21), tilt limit -----------------------------------------------
         psi_r = ref[i, REF_YAW]
-        spr, cpr = memo_sincos(psi_r, trig, TG_PSI_R)  # the reference's yaw: mostly constant
+        spr, cpr = memo_sincos(psi_r, trig_memo, TM_PSI_R)  # the reference's yaw: mostly constant
         phi_r = math.asin(min(1.0, max(-1.0, ux * spr - uy * cpr)))
         phi_r = min(tilt, max(-tilt, phi_r))
         theta_r = math.asin(min(1.0, max(-1.0, (ux * cpr + uy * spr) / math.cos(phi_r))))
@@ -429,43 +430,46 @@ def cascade_sample(
 
 @leaf_kernel
 def cascade_step(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag, trig
-):
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag,
+    trig_memo,
+):  # fmt: skip
     """One controller sample j (0, 1, ...) at reference row i; returns the level of cmd."""
     return cascade_sample(
         False, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-        diag, trig,
+        diag, trig_memo,
     )  # fmt: skip
 
 
 @leaf_kernel
 def attitude_stage(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag, trig
-):
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag,
+    trig_memo,
+):  # fmt: skip
     """The shipped inner loop for a LEVEL_THRUST_ATTITUDE command: cmd = (thrust [N], phi_r,
     theta_r, psi_r [rad]) in, cmd = u (LEVEL_U) out, with this run's attitude gains and law; the
     yaw-rate and yaw-acceleration references come from the reference row i. Thrust is clipped
     to the thrust limits (diag[DG_THRUST_CLIPPED]). Returns LEVEL_U."""
     return cascade_sample(
         True, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-        diag, trig,
+        diag, trig_memo,
     )  # fmt: skip
 
 
 @inline_leaf
 def built_in_command(
-    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag, trig
-):
+    j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag,
+    trig_memo,
+):  # fmt: skip
     """One sample of a built-in law: :func:`cascade_step`, then the inner loop
     (:func:`attitude_stage`) when the cascade leaves cmd at thrust + attitude; returns the
     level of cmd. Arguments as :func:`cascade_step`."""
     level = cascade_sample(
         False, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est, cmd,
-        diag, trig,
+        diag, trig_memo,
     )  # fmt: skip
     if level == LEVEL_THRUST_ATTITUDE:
         level = cascade_sample(
             True, j, xhat, ref, i, g, ob, alg_w, dtc, u_prev, cs, cx, buf_y, buf_v, buf_vd, est,
-            cmd, diag, trig,
+            cmd, diag, trig_memo,
         )  # fmt: skip
     return level

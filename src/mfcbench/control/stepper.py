@@ -37,7 +37,7 @@ from ..references.base import (
     REF_YAW_ACC,
     REF_YAW_RATE,
 )
-from ..sim.contracts import LEVEL_THRUST_ATTITUDE, NDIAG, NT, NTRIG, NXH, T_EUL, XH_EUL
+from ..sim.contracts import LEVEL_THRUST_ATTITUDE, NDIAG, NT, NTM, NXH, T_EUL, XH_EUL
 from .cascade import attitude_stage, built_in_command, cascade_init
 from .config import ControllerConfig, pack_controller
 from .layout import NCS
@@ -146,7 +146,7 @@ def plugin_update(
     buf_vd,
     est,
     diag,
-    trig,
+    trig_memo,
     pinv,
     null,
     null3,
@@ -182,7 +182,7 @@ def plugin_update(
             est,
             cmd,
             diag,
-            trig,
+            trig_memo,
         )
     allocation_stage(level, cmd, pinv, null, null3, theta, lo, hi, work, omega, u_applied)
     return STATUS_OK
@@ -206,7 +206,7 @@ def cascade_update(
     est,
     cmd,
     diag,
-    trig,
+    trig_memo,
     pinv,
     null,
     null3,
@@ -220,7 +220,7 @@ def cascade_update(
     allocation stage."""
     level = built_in_command(
         j, xhat, ref, 0, g, ob, alg_w, dtc, u_applied, cs, cx, buf_y, buf_v, buf_vd, est, cmd, diag,
-        trig,
+        trig_memo,
     )  # fmt: skip
     allocation_stage(level, cmd, pinv, null, null3, theta, lo, hi, work, omega, u_applied)
     return STATUS_OK
@@ -266,7 +266,7 @@ class ControllerStepper:
         self._cmd = np.zeros(max(n, 4))
         self._diag = np.zeros(NDIAG)
         self._est = np.zeros(3)
-        self._trig = np.full(NTRIG, np.nan)
+        self._trig_memo = np.full(NTM, np.nan)
         cascade = config.inner_config() if isinstance(config, PluginControllerConfig) else config
         window = max(cascade.window, 3)
         self._g, self._ob, self._alg = pack_controller(
@@ -291,7 +291,7 @@ class ControllerStepper:
     def reset(self) -> None:
         """Back to the state at the start of a run (the vehicle held in hover before t = 0)."""
         self._j = 0
-        self._trig[:] = np.nan
+        self._trig_memo[:] = np.nan
         self.u = np.zeros(4)
         self.u[0] = self.airframe.mass_kg * self.gravity
         if isinstance(self.config, PluginControllerConfig):
@@ -343,7 +343,7 @@ class ControllerStepper:
                 self._est,
                 self._cmd,
                 self._diag,
-                self._trig,
+                self._trig_memo,
                 self._pinv,
                 self._null,
                 self._null3,
@@ -380,7 +380,7 @@ class ControllerStepper:
                 self._buf_vd,
                 self._est,
                 self._diag,
-                self._trig,
+                self._trig_memo,
                 self._pinv,
                 self._null,
                 self._null3,

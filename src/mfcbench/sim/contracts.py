@@ -7,7 +7,7 @@ these arrays, per run and per simulation step k (t = k dt)::
     sensors     truth, t                         -> meas (NMEAS,), fresh, stamp  (NSENS,)
     estimator   meas, fresh, stamp               -> xhat (NXH,)                  every step
     controller  xhat, ref row, nominal, u_prev   -> cmd (NCMD,), level, diag     controller rate
-                (both read and extend trig (NTRIG,): the functions of angles already computed)
+                (both read and extend trig_memo (NTM,): the functions of angles already computed)
     allocation  cmd (level)                      -> omega_cmd (nmax,), u_applied (4,)
     actuators   omega_cmd                        -> omega_in (nmax,)  (delay, clip)
     plant RK4   x, omega_in, dist                -> x
@@ -68,16 +68,16 @@ XH_ACC = 15  # oracle acceleration in R_E [m/s^2] (the "exact" differentiator on
 XH_EUL_ACC = 18  # oracle Euler accelerations [rad/s^2] (idem)
 NXH = 21
 
-# --- trig (NTRIG,): sines and cosines computed once, each entry with the angle it is of --------
+# --- trig_memo (NTM,): sines and cosines computed once, each entry with the angle it is of --------
 # Entry (angle, cos angle, sin angle or NaN) [rad, -, -]; an empty entry has a NaN angle. The
 # ideal estimate leaves eq. (3)'s functions of its attitude here and the cascade reads them for
 # beta_z (eq. 20) and eq. (21), which keeps the reference yaw's. An entry only ever holds a
 # value and a function of it, so a reader that finds its angle there gets the very bits it would
 # compute (angles.memo_cos, angles.memo_sincos); reset to empty at every run start.
-TG_PHI = 0  # phi of the estimate: cos, sin
-TG_THETA = 3  # theta of the estimate: cos (sin NaN: eq. 3 needs its tangent)
-TG_PSI_R = 6  # the reference yaw psi_r of eq. (21): cos, sin
-NTRIG = 9
+TM_PHI = 0  # phi of the estimate: cos, sin
+TM_THETA = 3  # theta of the estimate: cos (sin NaN: eq. 3 needs its tangent)
+TM_PSI_R = 6  # the reference yaw psi_r of eq. (21): cos, sin
+NTM = 9
 
 # --- estimator kinds --------------------------------------------------------------------------
 EST_IDEAL = 0  # meas[M_IDEAL] as the estimate (today's behaviour)

@@ -103,7 +103,7 @@ from .contracts import (
     NMEAS,
     NSENS,
     NT,
-    NTRIG,
+    NTM,
     NXH,
     T_EUL,
     T_POS,
@@ -243,7 +243,7 @@ def run_batch(
     sr = np.zeros((max((mplan.shape[1] - NMP_FIXED) // NSE, 1), NSR))
     u_last = np.zeros(4)
     db = np.zeros(ix.ND)
-    trig = np.full(NTRIG, np.nan)
+    trig_memo = np.full(NTM, np.nan)
     # fly_run's arguments: run_batch's own, then the scratch above, in this order
     shared = (
         p, rot, rot_fault, x0, gains, opts, alg_w, pinv, null, null3, theta, sig_lo, sig_hi,
@@ -254,7 +254,7 @@ def run_batch(
         k1, k2, k3, k4, xs, x, dx, omega_scratch, truth, rotor, meas, fresh, stamp, xhat, xinit,
         ss, rng, ring, es, eb, cmd, cmd_due, diag, omega_cmd, omega_in, omega_hold, u_applied,
         alloc_work, cs, cx, buf_y, buf_v, buf_vd, est, pstate, cqueue, aring, e, e_prev, ms, ee,
-        ee_prev, sr, u_last, db, trig,
+        ee_prev, sr, u_last, db, trig_memo,
     )  # fmt: skip
     fly_run = fly_kernel(*fly_variant(ep, lim))
     for b in range(nb):
@@ -371,7 +371,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
         sr,
         u_last,
         db,
-        trig,
+        trig_memo,
         steps_b,
     ):
         """Run b of :func:`run_batch` from its start to its end or divergence: the arguments of
@@ -455,7 +455,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
             for k in range(NXH):
                 xhat[k] = xinit[k]
         diag[:] = 0.0
-        memo_clear(trig)
+        memo_clear(trig_memo)
         cascade_init(truth, uz_hold, ob, cs, cx, buf_y, buf_v, buf_vd)
         u_applied[:] = 0.0
         u_applied[0] = uz_hold
@@ -515,7 +515,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                 estimator_step(step, meas, fresh, stamp, ep_b, es, eb, xhat, sample)
             else:
                 ideal_measure(step, ideal_steps, t, truth, std_b, bias_b, meas, fresh, stamp, rng)
-                ideal_estimate(meas, fresh, small_angle, xhat, trig)
+                ideal_estimate(meas, fresh, small_angle, xhat, trig_memo)
             if oracle and acc and sample:
                 oracle_accelerations(truth, xhat)
             if sample:
@@ -571,7 +571,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                             est,
                             cmd,
                             diag,
-                            trig,
+                            trig_memo,
                         )
                 else:
                     level = built_in_command(
@@ -592,7 +592,7 @@ def _make_fly(sensing: bool, oracle: bool, plugin: bool) -> Any:
                         est,
                         cmd,
                         diag,
-                        trig,
+                        trig_memo,
                     )
                 if dc == 0:
                     due = True

@@ -234,7 +234,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
         cqueue,
         cmd_due,
         eul,
-        trig,
+        trig_memo,
     ):
         """Simulate the runs of blocks first .. last - 1 (block c: runs c vb .. c vb + vb - 1;
         lanes past the batch repeat its last run and are not processed). Arguments as
@@ -313,7 +313,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                 else:  # what both do for ideal estimation (nothing else reads ss, ring, es, eb)
                     vs.ideal_sensing_init(fresh[j], stamp[j], xinit[j], xhat[j])
                 diag[j, :] = 0.0
-                memo_clear(trig[j])
+                memo_clear(trig_memo[j])
                 cmd[j, :] = 0.0
                 cqueue[j, :, :] = 0.0
                 cascade_init(
@@ -389,7 +389,9 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                             stamp[j],
                             rng[j],
                         )
-                        ideal_estimate(meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh, trig[j])
+                        ideal_estimate(
+                            meas[j], fresh[j], lim[b, L_SMALL_ANGLE] > 0.5, xh, trig_memo[j]
+                        )
                     else:
                         fresh[j, S_POS] = 0.0
                     if oracle and now & vs.NOW_ACC:
@@ -422,7 +424,7 @@ def _make(nr: int, vb: int, sensing: bool, oracle: bool) -> Any:
                             est[j],
                             cj,
                             dj,
-                            trig[j],
+                            trig_memo[j],
                         )
                         if dc == 0:
                             due = True

@@ -69,7 +69,7 @@ from .contracts import (
     NMEAS,
     NSENS,
     NT,
-    NTRIG,
+    NTM,
     NXH,
     T_ACC,
     T_EUL,
@@ -428,7 +428,7 @@ def lane_arrays(
         z((vb, max(cq_depth, 1), ncmd + 3)),
         z((vb, ncmd)),
         z((3, vb)),
-        np.full((vb, NTRIG), np.nan),
+        np.full((vb, NTM), np.nan),
     ]
 
 
