@@ -48,9 +48,7 @@ def memo_cos(x, memo, k):
     if memo[k] == x:
         return memo[k + 1]
     c = math.cos(x)
-    memo[k] = x
-    memo[k + 1] = c
-    memo[k + 2] = np.nan
+    memo_put(memo, k, x, c, np.nan)
     return c
 
 
@@ -66,10 +64,17 @@ def memo_sincos(x, memo, k):
         return memo[k + 2], memo[k + 1]
     s = math.sin(x)
     c = math.cos(x)
+    memo_put(memo, k, x, c, s)
+    return s, c
+
+
+@inline_leaf
+def memo_put(memo, k, x, c, s):
+    """The entry memo[k:k + 3] = (x, c, s): an angle x [rad], its cosine c and its sine s (NaN
+    when not known); only ever the functions of x (the readers above rely on it)."""
     memo[k] = x
     memo[k + 1] = c
     memo[k + 2] = s
-    return s, c
 
 
 @inlined_kernel

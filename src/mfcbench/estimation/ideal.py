@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from .._jit import inlined_kernel
-from ..angles import euler_rates_of
+from ..angles import euler_rates_of, memo_put
 from ..sim.contracts import M_IDEAL, S_POS, TM_PHI, TM_THETA, XH_EUL_RATE
 
 __all__ = ["ideal_estimate"]
@@ -39,12 +39,8 @@ def ideal_estimate(meas, fresh, small_angle, xhat, trig_memo):
         cph = math.cos(phi)
         cth = math.cos(theta)
         d1, d2, d3 = euler_rates_of(sph, cph, cth, math.tan(theta), xhat[9], xhat[10], xhat[11])
-        trig_memo[TM_PHI] = phi
-        trig_memo[TM_PHI + 1] = cph
-        trig_memo[TM_PHI + 2] = sph
-        trig_memo[TM_THETA] = theta
-        trig_memo[TM_THETA + 1] = cth
-        trig_memo[TM_THETA + 2] = np.nan
+        memo_put(trig_memo, TM_PHI, phi, cph, sph)
+        memo_put(trig_memo, TM_THETA, theta, cth, np.nan)
     xhat[XH_EUL_RATE] = d1
     xhat[XH_EUL_RATE + 1] = d2
     xhat[XH_EUL_RATE + 2] = d3
